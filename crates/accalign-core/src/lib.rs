@@ -1,0 +1,42 @@
+//! # accalign-core
+//!
+//! The physics of strapdown compensation of an accelerometer triad on a moving base, after
+//! "Alignment of accelerometer measuring axes when placed on a moving base" (Visnyk NAU, 2006,
+//! No. 4) as rebuilt in the project's `theory.md`, with the frames and signs of `contract.md`.
+//!
+//! | module | content | theory.md |
+//! | --- | --- | --- |
+//! | [`frames`] | frame-typed vectors and rotations (NED, ENU, body FRD, FLU, ECEF) | contract §1 |
+//! | [`earth`] | WGS-84 / GRS80, radii M and N, geocentric radius and latitude, ξ | §0, §5.3, §6.1 |
+//! | [`gravity`] | Somigliana, closed-form normal gravity at height, eqs. (8), (9), g^n | §6.2, §6.2a |
+//! | [`motion`] | navigation state, paper parameters, D^n exact / Harlan / spherical / geocentric, Eötvös, f^n | §5, §6 |
+//! | [`sensitivity`] | analytic ∂D/∂p, ∂D1/∂p, ∂D2/∂p | §8 |
+//! | [`budget`] | allowed-error allocation (§8), triad direction error σ(γ) (§4) | §4, §8 |
+//! | [`sensor`] | single-axis model, triad error model | §1, contract §3 |
+//! | [`calibration`] | two-position calibration, null-orientation accuracy | §2 |
+//! | [`vertical`] | apparent-vertical angle θ, Γ | §3, §7 |
+//! | [`compensate`] | streaming compensator | §9, contract §1 |
+//!
+//! Everything is SI (m, s, rad, m/s, m/s²) and `no_std` without allocation; the
+//! clarabel-based solvers ([`solve`]) need the `std` feature.
+
+#![cfg_attr(not(feature = "std"), no_std)]
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod budget;
+pub mod calibration;
+pub mod compensate;
+pub mod earth;
+pub mod frames;
+pub mod gravity;
+pub mod math;
+pub mod motion;
+pub mod sensitivity;
+pub mod sensor;
+#[cfg(feature = "std")]
+pub mod solve;
+pub mod vertical;
+
+pub use earth::{Ellipsoid, GRS80, WGS84};
+pub use frames::{Body, Ecef, Enu, Flu, Frame, Ned, Rotation, Vector};
