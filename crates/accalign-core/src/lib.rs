@@ -15,6 +15,7 @@
 //! | [`sensor`] | single-axis model, triad error model | §1, contract §3 |
 //! | [`calibration`] | two-position calibration, null-orientation accuracy | §2 |
 //! | [`vertical`] | apparent-vertical angle θ, Γ | §3, §7 |
+//! | [`alignment`] | bias, misalignment, scale estimation from compensated readings | §9, contract §3, §5 |
 //! | [`compensate`] | streaming compensator | §9, contract §1 |
 //!
 //! Everything is SI (m, s, rad, m/s, m/s²) and `no_std` without allocation; the
@@ -24,6 +25,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod alignment;
 pub mod budget;
 pub mod calibration;
 pub mod compensate;

@@ -1,0 +1,298 @@
+//! Estimation of the triad's bias, mounting misalignment and (optionally) scale factors from
+//! compensated readings on a moving base (theory §9 conclusion 4, contract §3 and §5).
+//!
+//! Model, in the triad's axes (contract §5):
+//! `f_meas = f_true + μ × f_true + diag(s) f_true + b`, with `f_true = C_n^b (D^n − g^n)` known
+//! from the navigation data. The residual `y = f_meas − f_true` (equal to `f_comp + C_n^b g^n`)
+//! is linear in the nine states `x = (b, μ, s)`:
+//! `y = b + μ × f_true + diag(f_true) s`.
+//!
+//! [`AlignmentAccumulator`] sums the normal equations of this least-squares problem sample by
+//! sample, in constant memory and without allocation (no_std); the estimate is solved from
+//! those sums at any time: unconstrained by [`AlignmentAccumulator::solve_unconstrained`]
+//! (cheap, for a running estimate) or with bounds by `solve_bounded` (std, clarabel).
+
+use nalgebra::{SMatrix, SVector, SymmetricEigen, Vector3};
+
+use crate::frames::{Body, Vector};
+use crate::math::sqrt;
+
+/// Number of states: bias (3), misalignment (3), scale-factor error (3).
+pub const STATES: usize = 9;
+
+type Info = SMatrix<f64, STATES, STATES>;
+type StateVec = SVector<f64, STATES>;
+
+/// Which groups of states are estimated. Bias and misalignment by default, scale factors off
+/// (contract §5, issue "scale factors optional, off by default").
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct StateSelection {
+    /// Estimate the accelerometer bias b (m/s²).
+    pub bias: bool,
+    /// Estimate the small mounting misalignment angles μ (rad).
+    pub misalignment: bool,
+    /// Estimate the scale-factor errors s (dimensionless).
+    pub scale_factor: bool,
+}
+
+impl Default for StateSelection {
+    fn default() -> Self {
+        Self { bias: true, misalignment: true, scale_factor: false }
+    }
+}
+
+impl StateSelection {
+    /// Whether state index `i` (0–2 bias, 3–5 misalignment, 6–8 scale) is estimated.
+    pub fn includes(&self, i: usize) -> bool {
+        match i / 3 {
+            0 => self.bias,
+            1 => self.misalignment,
+            _ => self.scale_factor,
+        }
+    }
+}
+
+/// Running sums of the normal equations, per sensor axis (constant memory, no allocation).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AlignmentAccumulator {
+    info: [Info; 3],
+    rhs: [StateVec; 3],
+    yy: [f64; 3],
+    count: u64,
+}
+
+impl Default for AlignmentAccumulator {
+    fn default() -> Self {
+        Self { info: [Info::zeros(); 3], rhs: [StateVec::zeros(); 3], yy: [0.0; 3], count: 0 }
+    }
+}
+
+/// Unconstrained estimate with 1-sigma and observability, in the triad's axes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlignmentEstimate {
+    /// States `(b [m/s²] ×3, μ [rad] ×3, s ×3)`; zero for states not estimated.
+    pub x: [f64; STATES],
+    /// 1-sigma of each state from the residuals; NaN when not estimated or not observable.
+    pub sigma: [f64; STATES],
+    /// Whether each estimated state is observable from the data (see [`observability`]).
+    pub observable: [bool; STATES],
+    /// RMS of the residual per axis after the fit (m/s²).
+    pub residual_rms_mps2: [f64; 3],
+    /// Number of samples summed.
+    pub count: u64,
+}
+
+/// Relative eigenvalue of the correlation-scaled information below which the states in its
+/// eigenvector are called unobservable (|correlation| above 1 − 1e-4 between states).
+pub const OBSERVABILITY_THRESHOLD: f64 = 1e-4;
+
+impl AlignmentAccumulator {
+    /// An empty accumulator.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of samples summed so far.
+    pub fn count(&self) -> u64 {
+        self.count
+    }
+
+    /// Adds one sample: the measured (or compensated, see the module doc) residual
+    /// `y = f_meas − f_true` (m/s²) and the expected specific force `f_true` (m/s²), both in
+    /// the triad's axes. Non-finite samples are ignored and `false` is returned.
+    pub fn push(&mut self, y: &Vector<Body>, f_true: &Vector<Body>) -> bool {
+        if !(y.is_finite() && f_true.is_finite()) {
+            return false;
+        }
+        for axis in 0..3 {
+            let j = jacobian_row(axis, f_true.as_nalgebra());
+            let yi = y.as_nalgebra()[axis];
+            self.info[axis] += j * j.transpose();
+            self.rhs[axis] += j * yi;
+            self.yy[axis] += yi * yi;
+        }
+        self.count += 1;
+        true
+    }
+
+    /// Adds the sums of another accumulator (e.g. of another log segment).
+    pub fn merge(&mut self, other: &Self) {
+        for axis in 0..3 {
+            self.info[axis] += other.info[axis];
+            self.rhs[axis] += other.rhs[axis];
+            self.yy[axis] += other.yy[axis];
+        }
+        self.count += other.count;
+    }
+
+    /// The summed information matrix `Σ JᵀJ` over the three axes and its right-hand side
+    /// `Σ Jᵀy`, restricted to `sel` (rows and columns of other states are zero).
+    pub fn normal_equations(&self, sel: &StateSelection) -> (Info, StateVec) {
+        let mut h = self.info[0] + self.info[1] + self.info[2];
+        let mut g = self.rhs[0] + self.rhs[1] + self.rhs[2];
+        for i in (0..STATES).filter(|&i| !sel.includes(i)) {
+            h.row_mut(i).fill(0.0);
+            h.column_mut(i).fill(0.0);
+            g[i] = 0.0;
+        }
+        (h, g)
+    }
+
+    /// Residual RMS per axis (m/s²) for a given state vector `x`.
+    pub fn residual_rms_mps2(&self, x: &[f64; STATES]) -> [f64; 3] {
+        let x = StateVec::from_column_slice(x);
+        let n = self.count.max(1) as f64;
+        core::array::from_fn(|a| {
+            let rss = self.yy[a] - 2.0 * x.dot(&self.rhs[a]) + (x.transpose() * self.info[a] * x)[0];
+            sqrt(rss.max(0.0) / n)
+        })
+    }
+
+    /// Least-squares estimate without bounds: unobservable directions are held at zero (the
+    /// solve is restricted to the observable states). 1-sigma from the residual variance.
+    pub fn solve_unconstrained(&self, sel: &StateSelection) -> AlignmentEstimate {
+        let (h, g) = self.normal_equations(sel);
+        let observable = observability(&h, sel);
+        let (h_obs, g_obs) = restrict(&h, &g, &observable);
+        let cov_unit = pseudo_inverse(&h_obs);
+        let x = cov_unit * g_obs;
+        let mut x_arr = [0.0; STATES];
+        x_arr.copy_from_slice(x.as_slice());
+        self.estimate(x_arr, &cov_unit, observable, sel)
+    }
+
+    /// Builds the estimate for a solution `x`: residuals, σ from `cov_unit` (the inverse
+    /// information restricted to the observable states).
+    pub fn estimate(
+        &self,
+        x: [f64; STATES],
+        cov_unit: &Info,
+        observable: [bool; STATES],
+        sel: &StateSelection,
+    ) -> AlignmentEstimate {
+        let residual_rms_mps2 = self.residual_rms_mps2(&x);
+        let dof = (3 * self.count) as f64 - observable.iter().filter(|&&o| o).count() as f64;
+        let s2 = if dof > 0.0 {
+            residual_rms_mps2.iter().map(|r| r * r).sum::<f64>() * self.count as f64 / dof
+        } else {
+            f64::NAN
+        };
+        let sigma = core::array::from_fn(|i| {
+            if sel.includes(i) && observable[i] { sqrt(s2 * cov_unit[(i, i)]) } else { f64::NAN }
+        });
+        AlignmentEstimate { x, sigma, observable, residual_rms_mps2, count: self.count }
+    }
+}
+
+/// Row `axis` of the Jacobian of `y = b + μ × f + diag(f) s` with respect to `(b, μ, s)`.
+fn jacobian_row(axis: usize, f: &Vector3<f64>) -> StateVec {
+    let mut j = StateVec::zeros();
+    j[axis] = 1.0;
+    // (μ × f)_axis = μ · (f × e_axis)
+    let e = Vector3::ith(axis, 1.0);
+    let m = f.cross(&e);
+    j.fixed_rows_mut::<3>(3).copy_from(&m);
+    j[6 + axis] = f[axis];
+    j
+}
+
+/// Which selected states the information matrix `h` determines. A state is unobservable when
+/// its column is (numerically) zero, or when it takes part (weight > 1/4) in an eigenvector of
+/// the correlation-scaled information whose eigenvalue is below [`OBSERVABILITY_THRESHOLD`]
+/// times the largest — e.g. a yaw misalignment without horizontal specific force, or a
+/// horizontal bias against a tilt when the attitude never changes.
+pub fn observability(h: &Info, sel: &StateSelection) -> [bool; STATES] {
+    let max_diag = (0..STATES).map(|i| h[(i, i)]).fold(0.0, f64::max);
+    let mut obs: [bool; STATES] =
+        core::array::from_fn(|i| sel.includes(i) && h[(i, i)] > 1e-12 * max_diag && max_diag > 0.0);
+    let scale = SVector::<f64, STATES>::from_fn(|i, _| {
+        if obs[i] { 1.0 / sqrt(h[(i, i)]) } else { 0.0 }
+    });
+    let corr = Info::from_fn(|i, j| h[(i, j)] * scale[i] * scale[j]);
+    let eig = SymmetricEigen::new(corr);
+    let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
+    for (k, &l) in eig.eigenvalues.iter().enumerate() {
+        let weak = l < OBSERVABILITY_THRESHOLD * lmax;
+        let v = eig.eigenvectors.column(k);
+        for i in 0..STATES {
+            if weak && obs[i] && v[i] * v[i] > 0.25 {
+                obs[i] = false;
+            }
+        }
+    }
+    obs
+}
+
+/// `h` and `g` with the rows and columns of unobservable states zeroed.
+fn restrict(h: &Info, g: &StateVec, keep: &[bool; STATES]) -> (Info, StateVec) {
+    let h = Info::from_fn(|i, j| if keep[i] && keep[j] { h[(i, j)] } else { 0.0 });
+    let g = StateVec::from_fn(|i, _| if keep[i] { g[i] } else { 0.0 });
+    (h, g)
+}
+
+/// Inverse on the subspace of non-zero rows (zero rows and columns stay zero).
+fn pseudo_inverse(h: &Info) -> Info {
+    let keep: [bool; STATES] = core::array::from_fn(|i| h[(i, i)] > 0.0);
+    let padded = Info::from_fn(|i, j| if keep[i] { h[(i, j)] } else if i == j { 1.0 } else { 0.0 });
+    let inv = padded.try_inverse().unwrap_or_else(Info::zeros);
+    Info::from_fn(|i, j| if keep[i] && keep[j] { inv[(i, j)] } else { 0.0 })
+}
+
+#[cfg(feature = "std")]
+mod bounded {
+    use super::*;
+    use crate::solve::{BoundedSolution, SolveError, bounded_least_squares};
+    use nalgebra::{DMatrix, DVector};
+
+    /// Box bounds on the states: |b_i| ≤ `max_bias_mps2`, |μ_i| ≤ `max_misalignment_rad`,
+    /// |s_i| ≤ `max_scale_factor_error`.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct AlignmentBounds {
+        /// Largest accepted |bias| per axis (m/s²).
+        pub max_bias_mps2: f64,
+        /// Largest accepted |misalignment| per axis (rad).
+        pub max_misalignment_rad: f64,
+        /// Largest accepted |scale-factor error| per axis.
+        pub max_scale_factor_error: f64,
+    }
+
+    /// Bounded estimate: the unconstrained estimate's fields plus the bounds that are active.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct BoundedEstimate {
+        /// Estimate, 1-sigma, observability, residuals.
+        pub estimate: AlignmentEstimate,
+        /// For each state: `Some(true)` at its upper bound, `Some(false)` at its lower bound.
+        pub active: [Option<bool>; STATES],
+    }
+
+    impl AlignmentAccumulator {
+        /// Least-squares estimate within `bounds`, solved as a QP with clarabel (contract §5).
+        /// Unobservable states are held at zero.
+        pub fn solve_bounded(
+            &self,
+            sel: &StateSelection,
+            bounds: &AlignmentBounds,
+        ) -> Result<BoundedEstimate, SolveError> {
+            let (h, g) = self.normal_equations(sel);
+            let observable = observability(&h, sel);
+            let (h_obs, g_obs) = restrict(&h, &g, &observable);
+            let limits = [bounds.max_bias_mps2, bounds.max_misalignment_rad, bounds.max_scale_factor_error];
+            let hi: Vec<f64> = (0..STATES)
+                .map(|i| if observable[i] { limits[i / 3] } else { 0.0 })
+                .collect();
+            let lo: Vec<f64> = hi.iter().map(|v| -v).collect();
+            let hd = DMatrix::from_fn(STATES, STATES, |i, j| h_obs[(i, j)]);
+            let gd = DVector::from_column_slice(g_obs.as_slice());
+            let BoundedSolution { x, active } = bounded_least_squares(&hd, &gd, &lo, &hi)?;
+            let mut x_arr = [0.0; STATES];
+            x_arr.copy_from_slice(x.as_slice());
+            let estimate = self.estimate(x_arr, &pseudo_inverse(&h_obs), observable, sel);
+            let active = core::array::from_fn(|i| if observable[i] { active[i] } else { None });
+            Ok(BoundedEstimate { estimate, active })
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+pub use bounded::{AlignmentBounds, BoundedEstimate};
