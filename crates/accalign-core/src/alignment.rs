@@ -38,7 +38,11 @@ pub struct StateSelection {
 
 impl Default for StateSelection {
     fn default() -> Self {
-        Self { bias: true, misalignment: true, scale_factor: false }
+        Self {
+            bias: true,
+            misalignment: true,
+            scale_factor: false,
+        }
     }
 }
 
@@ -64,7 +68,12 @@ pub struct AlignmentAccumulator {
 
 impl Default for AlignmentAccumulator {
     fn default() -> Self {
-        Self { info: [Info::zeros(); 3], rhs: [StateVec::zeros(); 3], yy: [0.0; 3], count: 0 }
+        Self {
+            info: [Info::zeros(); 3],
+            rhs: [StateVec::zeros(); 3],
+            yy: [0.0; 3],
+            count: 0,
+        }
     }
 }
 
@@ -144,7 +153,8 @@ impl AlignmentAccumulator {
         let x = StateVec::from_column_slice(x);
         let n = self.count.max(1) as f64;
         core::array::from_fn(|a| {
-            let rss = self.yy[a] - 2.0 * x.dot(&self.rhs[a]) + (x.transpose() * self.info[a] * x)[0];
+            let rss =
+                self.yy[a] - 2.0 * x.dot(&self.rhs[a]) + (x.transpose() * self.info[a] * x)[0];
             sqrt(rss.max(0.0) / n)
         })
     }
@@ -179,9 +189,19 @@ impl AlignmentAccumulator {
             f64::NAN
         };
         let sigma = core::array::from_fn(|i| {
-            if sel.includes(i) && observable[i] { sqrt(s2 * cov_unit[(i, i)]) } else { f64::NAN }
+            if sel.includes(i) && observable[i] {
+                sqrt(s2 * cov_unit[(i, i)])
+            } else {
+                f64::NAN
+            }
         });
-        AlignmentEstimate { x, sigma, observable, residual_rms_mps2, count: self.count }
+        AlignmentEstimate {
+            x,
+            sigma,
+            observable,
+            residual_rms_mps2,
+            count: self.count,
+        }
     }
 }
 
@@ -206,9 +226,8 @@ pub fn observability(h: &Info, sel: &StateSelection) -> [bool; STATES] {
     let max_diag = (0..STATES).map(|i| h[(i, i)]).fold(0.0, f64::max);
     let mut obs: [bool; STATES] =
         core::array::from_fn(|i| sel.includes(i) && h[(i, i)] > 1e-12 * max_diag && max_diag > 0.0);
-    let scale = SVector::<f64, STATES>::from_fn(|i, _| {
-        if obs[i] { 1.0 / sqrt(h[(i, i)]) } else { 0.0 }
-    });
+    let scale =
+        SVector::<f64, STATES>::from_fn(|i, _| if obs[i] { 1.0 / sqrt(h[(i, i)]) } else { 0.0 });
     let corr = Info::from_fn(|i, j| h[(i, j)] * scale[i] * scale[j]);
     let eig = SymmetricEigen::new(corr);
     let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
@@ -234,7 +253,15 @@ fn restrict(h: &Info, g: &StateVec, keep: &[bool; STATES]) -> (Info, StateVec) {
 /// Inverse on the subspace of non-zero rows (zero rows and columns stay zero).
 fn pseudo_inverse(h: &Info) -> Info {
     let keep: [bool; STATES] = core::array::from_fn(|i| h[(i, i)] > 0.0);
-    let padded = Info::from_fn(|i, j| if keep[i] { h[(i, j)] } else if i == j { 1.0 } else { 0.0 });
+    let padded = Info::from_fn(|i, j| {
+        if keep[i] {
+            h[(i, j)]
+        } else if i == j {
+            1.0
+        } else {
+            0.0
+        }
+    });
     let inv = padded.try_inverse().unwrap_or_else(Info::zeros);
     Info::from_fn(|i, j| if keep[i] && keep[j] { inv[(i, j)] } else { 0.0 })
 }
@@ -277,7 +304,11 @@ mod bounded {
             let (h, g) = self.normal_equations(sel);
             let observable = observability(&h, sel);
             let (h_obs, g_obs) = restrict(&h, &g, &observable);
-            let limits = [bounds.max_bias_mps2, bounds.max_misalignment_rad, bounds.max_scale_factor_error];
+            let limits = [
+                bounds.max_bias_mps2,
+                bounds.max_misalignment_rad,
+                bounds.max_scale_factor_error,
+            ];
             let hi: Vec<f64> = (0..STATES)
                 .map(|i| if observable[i] { limits[i / 3] } else { 0.0 })
                 .collect();

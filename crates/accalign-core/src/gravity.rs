@@ -103,9 +103,50 @@ fn centrifugal_height_part(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
     w * w * h_m * cos(ell.geocentric_latitude_rad(lat_rad, 0.0)) * cos(lat_rad)
 }
 
+/// How gravity at height is modelled. The physical closed form is the default; the paper's
+/// variants are Somigliana plus its height term `g0 + D_h`, from eq. (8) or linear from
+/// eq. (9) (theory §6.2). The spec's `specific_force_vector` uses the linear one, which errs by
+/// ≈ 3 G0 h²/r0² plus the ellipsoidal part of the gradient (1.5 mGal at 2 km).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum GravityModel {
+    /// [`normal_gravity_mps2`], exact for any h ≥ 0 (theory §6.2a).
+    #[default]
+    ClosedForm,
+    /// `g0 + D_h`: [`somigliana_mps2`] + [`height_term_mps2`] (theory §6.2, eq. (8)).
+    PaperEq8,
+    /// `g0 + D_h,lin`: [`somigliana_mps2`] + [`height_term_linear_mps2`] (theory §6.2, eq. (9)).
+    PaperEq9Linear,
+}
+
+impl GravityModel {
+    /// Normal gravity magnitude (m/s²) at `(lat_rad, h_m)` under this model.
+    pub fn magnitude_mps2(self, ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
+        match self {
+            Self::ClosedForm => normal_gravity_mps2(ell, lat_rad, h_m),
+            Self::PaperEq8 => somigliana_mps2(ell, lat_rad) + height_term_mps2(ell, lat_rad, h_m),
+            Self::PaperEq9Linear => {
+                somigliana_mps2(ell, lat_rad) + height_term_linear_mps2(ell, lat_rad, h_m)
+            }
+        }
+    }
+
+    /// Gravity vector in NED (m/s²): `g^n = γ (−ζ, −η, 1)` with γ from this model
+    /// (contract §1, theory §5.6).
+    pub fn gravity_ned(
+        self,
+        ell: &Ellipsoid,
+        lat_rad: f64,
+        h_m: f64,
+        deflection: Deflection,
+    ) -> Vector<Ned> {
+        let g = self.magnitude_mps2(ell, lat_rad, h_m);
+        Vector::new(-g * deflection.zeta_rad, -g * deflection.eta_rad, g)
+    }
+}
+
 /// Gravity vector in NED (m/s²): `g^n = γ(φ, h) (−ζ, −η, 1)` with γ the closed-form normal
 /// gravity at the point (contract §1, theory §5.6).
 pub fn gravity_ned(ell: &Ellipsoid, lat_rad: f64, h_m: f64, deflection: Deflection) -> Vector<Ned> {
-    let g = normal_gravity_mps2(ell, lat_rad, h_m);
-    Vector::new(-g * deflection.zeta_rad, -g * deflection.eta_rad, g)
+    GravityModel::ClosedForm.gravity_ned(ell, lat_rad, h_m, deflection)
 }

@@ -44,10 +44,15 @@ pub fn bounded_least_squares(
 ) -> Result<BoundedSolution, SolveError> {
     let n = g.len();
     if h.nrows() != n || h.ncols() != n || lo.len() != n || hi.len() != n {
-        return Err(SolveError::Dimension("H, g, lo and hi must all have n rows"));
+        return Err(SolveError::Dimension(
+            "H, g, lo and hi must all have n rows",
+        ));
     }
     let data_finite = h.iter().chain(g.iter()).all(|v| v.is_finite());
-    let bounds_ok = lo.iter().zip(hi).all(|(l, u)| l <= u && !l.is_nan() && !u.is_nan());
+    let bounds_ok = lo
+        .iter()
+        .zip(hi)
+        .all(|(l, u)| l <= u && !l.is_nan() && !u.is_nan());
     if !data_finite || !bounds_ok {
         return Err(SolveError::InvalidInput);
     }
@@ -107,7 +112,11 @@ fn box_rows(lo: &[f64], hi: &[f64]) -> (CscMatrix<f64>, Vec<f64>) {
         colptr.push(rowval.len());
     }
     let a = CscMatrix::new(upper.len() + lower.len(), n, colptr, rowval, nzval);
-    let b = upper.iter().map(|&i| hi[i]).chain(lower.iter().map(|&i| -lo[i])).collect();
+    let b = upper
+        .iter()
+        .map(|&i| hi[i])
+        .chain(lower.iter().map(|&i| -lo[i]))
+        .collect();
     (a, b)
 }
 
@@ -115,7 +124,12 @@ fn active_bounds(x: &DVector<f64>, lo: &[f64], hi: &[f64]) -> Vec<Option<bool>> 
     x.iter()
         .zip(lo.iter().zip(hi))
         .map(|(&v, (&l, &u))| {
-            let tol = 1e-6 * if (u - l).is_finite() { u - l } else { v.abs().max(1.0) };
+            let tol = 1e-6
+                * if (u - l).is_finite() {
+                    u - l
+                } else {
+                    v.abs().max(1.0)
+                };
             if u.is_finite() && u - v <= tol {
                 Some(true)
             } else if l.is_finite() && v - l <= tol {

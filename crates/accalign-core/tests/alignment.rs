@@ -10,15 +10,28 @@ const G: f64 = 9.80665;
 
 /// Readings of a triad with bias `b` and misalignment `mu` at the attitudes `attitudes`,
 /// white noise `sigma` (m/s²). Returns the accumulator of `y = f_meas − f_true`.
-fn accumulate(b: [f64; 3], mu: [f64; 3], attitudes: &[(f64, f64, f64)], sigma: f64) -> AlignmentAccumulator {
+fn accumulate(
+    b: [f64; 3],
+    mu: [f64; 3],
+    attitudes: &[(f64, f64, f64)],
+    sigma: f64,
+) -> AlignmentAccumulator {
     let mut rng = StdRng::seed_from_u64(7);
     let noise = Normal::new(0.0, sigma).unwrap();
-    let (b, mu) = (Vector::<Body>::new(b[0], b[1], b[2]), Vector::<Body>::new(mu[0], mu[1], mu[2]));
+    let (b, mu) = (
+        Vector::<Body>::new(b[0], b[1], b[2]),
+        Vector::<Body>::new(mu[0], mu[1], mu[2]),
+    );
     let mut acc = AlignmentAccumulator::new();
     for &(roll, pitch, yaw) in attitudes {
-        let c_nb: Rotation<Ned, Body> = Rotation::<Body, Ned>::from_roll_pitch_yaw(roll, pitch, yaw).inverse();
+        let c_nb: Rotation<Ned, Body> =
+            Rotation::<Body, Ned>::from_roll_pitch_yaw(roll, pitch, yaw).inverse();
         let f_true = c_nb * Vector::<Ned>::new(0.0, 0.0, -G);
-        let n = Vector::new(noise.sample(&mut rng), noise.sample(&mut rng), noise.sample(&mut rng));
+        let n = Vector::new(
+            noise.sample(&mut rng),
+            noise.sample(&mut rng),
+            noise.sample(&mut rng),
+        );
         let f_meas = f_true + mu.cross(&f_true) + b + n;
         assert!(acc.push(&(f_meas - f_true), &f_true));
     }
@@ -28,7 +41,13 @@ fn accumulate(b: [f64; 3], mu: [f64; 3], attitudes: &[(f64, f64, f64)], sigma: f
 fn swinging(n: usize) -> Vec<(f64, f64, f64)> {
     let mut rng = StdRng::seed_from_u64(3);
     (0..n)
-        .map(|_| (rng.random_range(-0.3..0.3), rng.random_range(-0.2..0.2), rng.random_range(0.0..6.28)))
+        .map(|_| {
+            (
+                rng.random_range(-0.3..0.3),
+                rng.random_range(-0.2..0.2),
+                rng.random_range(0.0..6.28),
+            )
+        })
         .collect()
 }
 
@@ -42,8 +61,16 @@ fn recovers_bias_and_misalignment_within_three_sigma() {
     for i in 0..6 {
         assert!(est.observable[i], "state {i} should be observable");
         let err = (est.x[i] - truth[i]).abs();
-        assert!(err < 3.0 * est.sigma[i], "state {i}: err {err:e} vs 3σ {:e}", 3.0 * est.sigma[i]);
-        assert!(est.sigma[i] < 1e-3, "state {i}: σ {:e} too large for 20k samples", est.sigma[i]);
+        assert!(
+            err < 3.0 * est.sigma[i],
+            "state {i}: err {err:e} vs 3σ {:e}",
+            3.0 * est.sigma[i]
+        );
+        assert!(
+            est.sigma[i] < 1e-3,
+            "state {i}: σ {:e} too large for 20k samples",
+            est.sigma[i]
+        );
     }
     for r in est.residual_rms_mps2 {
         assert!((r - 0.01).abs() < 5e-4, "residual rms {r} vs noise 0.01");
@@ -53,27 +80,54 @@ fn recovers_bias_and_misalignment_within_three_sigma() {
 #[test]
 fn level_static_data_cannot_separate_yaw_or_horizontal_bias() {
     // One attitude only: b_x ↔ μ_y and b_y ↔ μ_x are collinear, and μ_z has no lever.
-    let acc = accumulate([0.01, 0.0, 0.0], [0.0; 3], &vec![(0.0, 0.0, 0.0); 1000], 1e-3);
+    let acc = accumulate(
+        [0.01, 0.0, 0.0],
+        [0.0; 3],
+        &vec![(0.0, 0.0, 0.0); 1000],
+        1e-3,
+    );
     let est = acc.solve_unconstrained(&StateSelection::default());
-    assert_eq!(&est.observable[..6], &[false, false, true, false, false, false]);
+    assert_eq!(
+        &est.observable[..6],
+        &[false, false, true, false, false, false]
+    );
     assert!(est.sigma[3].is_nan() && est.x[5] == 0.0);
     assert!((est.x[2]).abs() < 1e-4);
 }
 
 #[test]
 fn bounded_solve_matches_unconstrained_inside_and_clamps_outside() {
-    let acc = accumulate([0.02, -0.01, 0.005], [1e-3, -5e-4, 2e-3], &swinging(5_000), 0.01);
+    let acc = accumulate(
+        [0.02, -0.01, 0.005],
+        [1e-3, -5e-4, 2e-3],
+        &swinging(5_000),
+        0.01,
+    );
     let sel = StateSelection::default();
     let free = acc.solve_unconstrained(&sel);
-    let wide = AlignmentBounds { max_bias_mps2: 1.0, max_misalignment_rad: 0.1, max_scale_factor_error: 0.01 };
+    let wide = AlignmentBounds {
+        max_bias_mps2: 1.0,
+        max_misalignment_rad: 0.1,
+        max_scale_factor_error: 0.01,
+    };
     let bounded = acc.solve_bounded(&sel, &wide).unwrap();
     for i in 0..6 {
-        assert!((bounded.estimate.x[i] - free.x[i]).abs() < 1e-7, "state {i}");
+        assert!(
+            (bounded.estimate.x[i] - free.x[i]).abs() < 1e-7,
+            "state {i}"
+        );
         assert_eq!(bounded.active[i], None);
     }
-    let tight = AlignmentBounds { max_misalignment_rad: 1e-3, ..wide };
+    let tight = AlignmentBounds {
+        max_misalignment_rad: 1e-3,
+        ..wide
+    };
     let clamped = acc.solve_bounded(&sel, &tight).unwrap();
-    assert_eq!(clamped.active[5], Some(true), "μ_z = 2e-3 exceeds the 1e-3 bound");
+    assert_eq!(
+        clamped.active[5],
+        Some(true),
+        "μ_z = 2e-3 exceeds the 1e-3 bound"
+    );
     assert!((clamped.estimate.x[5] - 1e-3).abs() < 1e-8);
 }
 
