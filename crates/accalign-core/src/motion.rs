@@ -1,5 +1,11 @@
 //! Motion of the base: the navigation state, the paper's parameterisation and the motion term
 //! `D^n = a_rel + 2 Ω × v` (theory §5, §6; contract §1).
+//!
+//! The motion term comes in four models ([`DModel`]): exact ([`d_exact`], the default),
+//! Harlan 1968 eq. 17 ([`d_up_harlan_mps2`], vertical only), the paper's spherical level
+//! ([`d_paper_spherical`]) and the paper's geocentric formulas ([`d_paper_geocentric`]).
+//! The Eötvös corrections of theory §6.3 are [`eotvos_exact_mps2`], [`eotvos_harlan_mps2`]
+//! and [`eotvos_classic_mps2`].
 
 use crate::earth::Ellipsoid;
 use crate::frames::{Ned, Vector};
@@ -60,7 +66,11 @@ pub struct DTerms {
 impl DTerms {
     /// From the NED motion term: `D1 = D_N`, `D2 = D_E`, `D = −D_D` (contract §1).
     pub fn from_ned(d: &Vector<Ned>) -> Self {
-        Self { d1_mps2: d.north(), d2_mps2: d.east(), d_mps2: -d.down() }
+        Self {
+            d1_mps2: d.north(),
+            d2_mps2: d.east(),
+            d_mps2: -d.down(),
+        }
     }
 
     /// Back to the NED motion term `(D1, D2, −D)`.
@@ -97,7 +107,11 @@ impl NavState {
         let v = crate::math::sqrt(vn * vn + ve * ve);
         let (course_rad, speed_rate_mps2, course_rate_radps) = if v > 0.0 {
             let k = crate::math::atan2(ve, vn);
-            let k = if k < 0.0 { k + 2.0 * core::f64::consts::PI } else { k };
+            let k = if k < 0.0 {
+                k + 2.0 * core::f64::consts::PI
+            } else {
+                k
+            };
             (k, (vn * an + ve * ae) / v, (vn * ae - ve * an) / (v * v))
         } else {
             (0.0, 0.0, 0.0)
@@ -119,12 +133,33 @@ pub fn earth_rate_ned(ell: &Ellipsoid, lat_rad: f64) -> Vector<Ned> {
     Vector::new(w * cos(lat_rad), 0.0, -w * sin(lat_rad))
 }
 
+/// The radii of curvature at the point's height, `(M + h, N + h)` (m), with M, N the meridian
+/// and prime-vertical radii at geodetic latitude `lat_rad` (theory §6.1, §6.3).
+pub fn radii_at_height_m(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> (f64, f64) {
+    let r = ell.radii(lat_rad);
+    (r.meridian_m + h_m, r.prime_vertical_m + h_m)
+}
+
 /// Transport rate `ω_en^n = (v_E/(N+h), −v_N/(M+h), −v_E tan φ/(N+h))` (rad/s) (contract §1).
 pub fn transport_rate_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
-    let r = ell.radii(state.lat_rad);
-    let (rm, rn) = (r.meridian_m + state.h_m, r.prime_vertical_m + state.h_m);
+    let (rm, rn) = radii_at_height_m(ell, state.lat_rad, state.h_m);
+    transport_rate_with_radii(state, rm, rn)
+}
+
+/// `ω_en^n` with the meridian radius `rm` standing for M + h and `rn` for N + h (m).
+fn transport_rate_with_radii(state: &NavState, rm: f64, rn: f64) -> Vector<Ned> {
     let v = &state.v_ned_mps;
-    Vector::new(v.east() / rn, -v.north() / rm, -v.east() * tan(state.lat_rad) / rn)
+    Vector::new(
+        v.east() / rn,
+        -v.north() / rm,
+        -v.east() * tan(state.lat_rad) / rn,
+    )
+}
+
+/// `D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n` with `rm`, `rn` standing for M + h, N + h (m).
+fn d_with_radii(ell: &Ellipsoid, state: &NavState, rm: f64, rn: f64) -> Vector<Ned> {
+    let w = earth_rate_ned(ell, state.lat_rad) * 2.0 + transport_rate_with_radii(state, rm, rn);
+    state.a_ned_mps2 + w.cross(&state.v_ned_mps)
 }
 
 /// The Coriolis acceleration `2 Ω_ie^n × v^n` (m/s²) (contract §1).
@@ -136,8 +171,8 @@ pub fn coriolis_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
 /// `D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n` (m/s²), the inertial acceleration minus that
 /// of an Earth-fixed point at the same place. Zero at rest.
 pub fn d_exact(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
-    let w = earth_rate_ned(ell, state.lat_rad) * 2.0 + transport_rate_ned(ell, state);
-    state.a_ned_mps2 + w.cross(&state.v_ned_mps)
+    let (rm, rn) = radii_at_height_m(ell, state.lat_rad, state.h_m);
+    d_with_radii(ell, state, rm, rn)
 }
 
 /// The acceleration relative to the Earth `a_rel^n = D^n − 2 Ω_ie^n × v^n` (m/s²)
@@ -148,6 +183,236 @@ pub fn relative_acceleration_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ne
 
 /// Specific force in NED `f^n = D^n − g^n` (m/s²) (contract §1, theory §0 conclusion 3),
 /// with g^n the closed-form normal gravity at the point and the given deflection.
-pub fn specific_force_ned(ell: &Ellipsoid, state: &NavState, deflection: Deflection) -> Vector<Ned> {
+pub fn specific_force_ned(
+    ell: &Ellipsoid,
+    state: &NavState,
+    deflection: Deflection,
+) -> Vector<Ned> {
     d_exact(ell, state) - gravity_ned(ell, state.lat_rad, state.h_m, deflection)
+}
+
+/// The vertical acceleration ḧ = −dv_D/dt of a state (m/s², up positive).
+fn hddot_mps2(state: &NavState) -> f64 {
+    -state.a_ned_mps2.down()
+}
+
+/// How the motion term is modelled (theory §5.7, §6.3–6.4). [`DModel::Exact`], the physical
+/// one, is the default.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum DModel {
+    /// Exact on the ellipsoid, `D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n`: [`d_exact`]
+    /// (theory §6.3 "(11-exact)", §6.4).
+    #[default]
+    Exact,
+    /// Harlan (1968) eq. 17, first order in the flattening, vertical channel only:
+    /// [`d_up_harlan_mps2`] (theory §6.3 "(11-Harlan)").
+    Harlan,
+    /// The paper level: M + h and N + h replaced by the spherical radius r = r0 + h with the
+    /// paper's r0 = a (1 − e sin²φ): [`d_paper_spherical`] (theory §6.3 "(11-paper-level)",
+    /// §6.4).
+    PaperSpherical,
+    /// The paper's geocentric formulas of conclusion 3 with exact geocentric coordinates of the
+    /// point: [`d_paper_geocentric`] (theory §5.7). Equal to `Exact` up to rounding.
+    PaperGeocentric,
+}
+
+impl DModel {
+    /// The vertical (up) term D (m/s²) of this model (theory §5.7, §6.3); defined for every
+    /// model.
+    pub fn d_up_mps2(self, ell: &Ellipsoid, state: &NavState) -> f64 {
+        match self.d_ned(ell, state) {
+            Some(d) => -d.down(),
+            None => d_up_harlan_mps2(ell, state),
+        }
+    }
+
+    /// The full motion term `D^n` (m/s², NED) of this model, `None` for [`DModel::Harlan`],
+    /// which has a vertical channel only (theory §5.7, §6.3–6.4).
+    pub fn d_ned(self, ell: &Ellipsoid, state: &NavState) -> Option<Vector<Ned>> {
+        match self {
+            Self::Exact => Some(d_exact(ell, state)),
+            Self::Harlan => None,
+            Self::PaperSpherical => Some(d_paper_spherical(ell, state)),
+            Self::PaperGeocentric => Some(d_paper_geocentric(ell, state)),
+        }
+    }
+
+    /// The paper's `(D1, D2, D)` (m/s²) of this model, `None` for [`DModel::Harlan`]
+    /// (theory §5.7, §6.3–6.4; contract §1).
+    pub fn d_terms(self, ell: &Ellipsoid, state: &NavState) -> Option<DTerms> {
+        self.d_ned(ell, state).map(|d| DTerms::from_ned(&d))
+    }
+}
+
+/// The paper's spherical radius `r = r0 + h` (m) with its first-order geocentric radius
+/// `r0 = a (1 − e sin²φ)`, `e` the flattening (theory §6.1 eq. (7), §6.3 "(11-paper-level)").
+///
+/// This r0, not the exact geocentric radius, is what reproduces the spec's
+/// `method_paper_level_spherical_r0_plus_h` vectors to 1e-12 m/s².
+pub fn paper_spherical_radius_m(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
+    ell.geocentric_radius_paper_m(lat_rad) + h_m
+}
+
+/// The motion term with both M + h and N + h replaced by one radius `radius_m` (m)
+/// (theory §6.3 "(11-paper-level)", §6.4 last bullets), in NED (m/s²):
+/// `D = ḧ − V²/r − 2 Ω V_E cos φ`, `D1 = V̇_N + V_N ḣ/r + V_E² tan φ/r + 2 Ω V_E sin φ`,
+/// `D2 = V̇_E + V_E ḣ/r − V_N V_E tan φ/r − 2 Ω V_N sin φ + 2 Ω ḣ cos φ`.
+pub fn d_spherical(ell: &Ellipsoid, state: &NavState, radius_m: f64) -> Vector<Ned> {
+    d_with_radii(ell, state, radius_m, radius_m)
+}
+
+/// The paper-level motion term (m/s², NED): [`d_spherical`] with
+/// [`paper_spherical_radius_m`] (theory §6.3 "(11-paper-level)", §6.4). Errs versus
+/// [`d_exact`] by ≈ −(V²/a)·2e[cos²k cos 2φ − sin²k sin²φ], up to ≈ 2 mGal at 200 m/s.
+pub fn d_paper_spherical(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
+    let r = paper_spherical_radius_m(ell, state.lat_rad, state.h_m);
+    d_spherical(ell, state, r)
+}
+
+/// The exact Eötvös correction (m/s²) (theory §6.3 "Relation to the Eötvös correction"):
+/// `E = V_N²/(M+h) + V_E²/(N+h) + 2 Ω V_E cos φ`, so that `D = ḧ − E` exactly.
+pub fn eotvos_exact_mps2(ell: &Ellipsoid, state: &NavState) -> f64 {
+    let (rm, rn) = radii_at_height_m(ell, state.lat_rad, state.h_m);
+    let (vn, ve) = (state.v_ned_mps.north(), state.v_ned_mps.east());
+    vn * vn / rm + ve * ve / rn + 2.0 * ell.omega_radps * ve * cos(state.lat_rad)
+}
+
+/// Harlan's (1968) eq. 17 Eötvös correction (m/s²), first order in the flattening `e`,
+/// velocity at flight height (theory §6.3 "(11-Harlan)"):
+/// `E = (V_N²/a)[1 − h/a + e(2 − 3 sin²φ)] + (V_E²/a)[1 − h/a − e sin²φ] + 2 Ω V_E cos φ`.
+pub fn eotvos_harlan_mps2(ell: &Ellipsoid, state: &NavState) -> f64 {
+    let (a, e) = (ell.a_m, ell.flattening);
+    let s2 = sin(state.lat_rad) * sin(state.lat_rad);
+    let (vn, ve) = (state.v_ned_mps.north(), state.v_ned_mps.east());
+    let height = 1.0 - state.h_m / a;
+    vn * vn / a * (height + e * (2.0 - 3.0 * s2))
+        + ve * ve / a * (height - e * s2)
+        + 2.0 * ell.omega_radps * ve * cos(state.lat_rad)
+}
+
+/// The classic spherical Eötvös correction (m/s²) `E = 2 Ω V cos φ sin k + V²/R`
+/// (theory §6.3), with `V sin k = V_E`, V the horizontal ground speed and `radius_m` the
+/// sphere's radius R (m), e.g. N + h or a mean Earth radius.
+pub fn eotvos_classic_mps2(ell: &Ellipsoid, state: &NavState, radius_m: f64) -> f64 {
+    let (vn, ve) = (state.v_ned_mps.north(), state.v_ned_mps.east());
+    2.0 * ell.omega_radps * ve * cos(state.lat_rad) + (vn * vn + ve * ve) / radius_m
+}
+
+/// The vertical term of Harlan (1968) eq. 17, `D = ḧ − E_Harlan` (m/s², up positive)
+/// (theory §6.3 "(11-Harlan)"); within 0.0063 mGal of the exact D in the spec's cases.
+pub fn d_up_harlan_mps2(ell: &Ellipsoid, state: &NavState) -> f64 {
+    hddot_mps2(state) - eotvos_harlan_mps2(ell, state)
+}
+
+/// Exact geocentric spherical coordinates of the moving point and their first and second time
+/// derivatives relative to the Earth (theory §5.3, §5.7): the inputs of the paper's
+/// geocentric formulas.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GeocentricKinematics {
+    /// Geocentric radius r of the point (m).
+    pub r_m: f64,
+    /// Geocentric latitude φc of the point (rad).
+    pub phic_rad: f64,
+    /// ξ = φ − φc of the point (rad).
+    pub xi_rad: f64,
+    /// ṙ (m/s).
+    pub rdot_mps: f64,
+    /// r̈ (m/s²).
+    pub rddot_mps2: f64,
+    /// φ̇c (rad/s).
+    pub phicdot_radps: f64,
+    /// φ̈c (rad/s²).
+    pub phicddot_radps2: f64,
+    /// λ̇, the longitude rate relative to the Earth (rad/s).
+    pub lamdot_radps: f64,
+    /// λ̈ (rad/s²).
+    pub lamddot_radps2: f64,
+}
+
+/// Rates of the meridian-plane coordinates ρ = (N+h) cos φ, z = (N(1−e2)+h) sin φ (m/s, m/s²).
+struct MeridianRates {
+    rho: f64,
+    rho_dot: f64,
+    z_dot: f64,
+    rho_ddot: f64,
+    z_ddot: f64,
+}
+
+/// `(ρ̇, ż)` is `(V_N, ḣ)` turned by φ (∂ρ/∂φ = −(M+h) sin φ, ∂z/∂φ = (M+h) cos φ), and
+/// `(ρ̈, z̈)` follows with `φ̇ = V_N/(M+h)`.
+fn meridian_rates(ell: &Ellipsoid, state: &NavState) -> MeridianRates {
+    let (rm, _) = radii_at_height_m(ell, state.lat_rad, state.h_m);
+    let (s, c) = (sin(state.lat_rad), cos(state.lat_rad));
+    let (vn, hd) = (state.v_ned_mps.north(), -state.v_ned_mps.down());
+    let (an, hdd) = (state.a_ned_mps2.north(), hddot_mps2(state));
+    let phidot = vn / rm;
+    let (rho_dot, z_dot) = (-vn * s + hd * c, vn * c + hd * s);
+    MeridianRates {
+        rho: ell.meridian_plane(state.lat_rad, state.h_m).0,
+        rho_dot,
+        z_dot,
+        rho_ddot: -an * s + hdd * c - phidot * z_dot,
+        z_ddot: an * c + hdd * s + phidot * rho_dot,
+    }
+}
+
+/// The exact geocentric coordinates r, φc, ξ of the point and their rates ṙ, r̈, φ̇c, φ̈c,
+/// λ̇, λ̈ from a navigation state (theory §5.3, §5.7, §6.1 "exact relations"), by turning the
+/// meridian-plane velocity and acceleration into polar components. Singular at the poles
+/// (λ̇ = V_E/ρ), where the values are not finite.
+pub fn geocentric_kinematics(ell: &Ellipsoid, state: &NavState) -> GeocentricKinematics {
+    let (lat, h) = (state.lat_rad, state.h_m);
+    let r = ell.geocentric_radius_at_height_m(lat, h);
+    let phic = ell.geocentric_latitude_rad(lat, h);
+    let (sc, cc) = (sin(phic), cos(phic));
+    let m = meridian_rates(ell, state);
+    let rdot = m.rho_dot * cc + m.z_dot * sc;
+    let phicdot = (m.z_dot * cc - m.rho_dot * sc) / r;
+    let radial = m.rho_ddot * cc + m.z_ddot * sc; // r̈ − r φ̇c²
+    let transverse = m.z_ddot * cc - m.rho_ddot * sc; // r φ̈c + 2 ṙ φ̇c
+    let lamdot = state.v_ned_mps.east() / m.rho;
+    GeocentricKinematics {
+        r_m: r,
+        phic_rad: phic,
+        xi_rad: ell.xi_rad(lat, h),
+        rdot_mps: rdot,
+        rddot_mps2: radial + r * phicdot * phicdot,
+        phicdot_radps: phicdot,
+        phicddot_radps2: (transverse - 2.0 * rdot * phicdot) / r,
+        lamdot_radps: lamdot,
+        lamddot_radps2: (state.a_ned_mps2.east() - m.rho_dot * lamdot) / m.rho,
+    }
+}
+
+/// The paper's geocentric formulas of conclusion 3 (theory §5.7), in NED `(D1, D2, −D)`
+/// (m/s²), at geodetic latitude `lat_rad` from geocentric kinematics `g`:
+/// `D1 = (r φ̈c + 2ṙ φ̇c) cos ξ − (r̈ − r φ̇c²) sin ξ + r λ̇² cos φc sin φ + 2 Ω r λ̇ cos φc sin φ`,
+/// `D2 = r λ̈ cos φc + 2 ṙ λ̇ cos φc − 2 r φ̇c λ̇ sin φc + 2 Ω ṙ cos φc − 2 Ω r φ̇c sin φc`,
+/// `D = (r φ̈c + 2ṙ φ̇c) sin ξ + (r̈ − r φ̇c²) cos ξ − r λ̇² cos φc cos φ − 2 Ω r λ̇ cos φc cos φ`.
+pub fn d_geocentric(ell: &Ellipsoid, lat_rad: f64, g: &GeocentricKinematics) -> Vector<Ned> {
+    let w = ell.omega_radps;
+    let (r, rd, pd, ld) = (g.r_m, g.rdot_mps, g.phicdot_radps, g.lamdot_radps);
+    let (spc, cpc) = (sin(g.phic_rad), cos(g.phic_rad));
+    let (sxi, cxi) = (sin(g.xi_rad), cos(g.xi_rad));
+    let (sphi, cphi) = (sin(lat_rad), cos(lat_rad));
+    let transverse = r * g.phicddot_radps2 + 2.0 * rd * pd;
+    let radial = g.rddot_mps2 - r * pd * pd;
+    let spin = r * ld * ld * cpc + 2.0 * w * r * ld * cpc;
+    DTerms {
+        d1_mps2: transverse * cxi - radial * sxi + spin * sphi,
+        d2_mps2: r * g.lamddot_radps2 * cpc + 2.0 * rd * ld * cpc - 2.0 * r * pd * ld * spc
+            + 2.0 * w * rd * cpc
+            - 2.0 * w * r * pd * spc,
+        d_mps2: transverse * sxi + radial * cxi - spin * cphi,
+    }
+    .to_ned()
+}
+
+/// The motion term from the paper's geocentric formulas with the exact geocentric coordinates
+/// of the point (m/s², NED) (theory §5.7): [`d_geocentric`] of [`geocentric_kinematics`].
+/// Exact, i.e. equal to [`d_exact`] up to rounding; singular at the poles.
+pub fn d_paper_geocentric(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
+    d_geocentric(ell, state.lat_rad, &geocentric_kinematics(ell, state))
 }

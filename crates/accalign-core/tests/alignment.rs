@@ -45,7 +45,7 @@ fn swinging(n: usize) -> Vec<(f64, f64, f64)> {
             (
                 rng.random_range(-0.3..0.3),
                 rng.random_range(-0.2..0.2),
-                rng.random_range(0.0..6.28),
+                rng.random_range(0.0..std::f64::consts::TAU),
             )
         })
         .collect()
@@ -58,9 +58,9 @@ fn recovers_bias_and_misalignment_within_three_sigma() {
     let acc = accumulate(b, mu, &swinging(20_000), 0.01);
     let est = acc.solve_unconstrained(&StateSelection::default());
     let truth = [b[0], b[1], b[2], mu[0], mu[1], mu[2]];
-    for i in 0..6 {
+    for (i, want) in truth.iter().enumerate() {
         assert!(est.observable[i], "state {i} should be observable");
-        let err = (est.x[i] - truth[i]).abs();
+        let err = (est.x[i] - want).abs();
         assert!(
             err < 3.0 * est.sigma[i],
             "state {i}: err {err:e} vs 3σ {:e}",
