@@ -81,7 +81,10 @@ impl Ellipsoid {
         let s = sin(lat_rad);
         let w2 = 1.0 - self.e2() * s * s;
         let n = self.a_m / sqrt(w2);
-        Radii { meridian_m: n * (1.0 - self.e2()) / w2, prime_vertical_m: n }
+        Radii {
+            meridian_m: n * (1.0 - self.e2()) / w2,
+            prime_vertical_m: n,
+        }
     }
 
     /// Exact geocentric radius of the ellipsoid surface (m) at geodetic latitude `lat_rad`:
@@ -126,7 +129,10 @@ impl Ellipsoid {
     /// `z = (N (1 − e2) + h) sin φ` (m).
     pub fn meridian_plane(&self, lat_rad: f64, h_m: f64) -> (f64, f64) {
         let n = self.radii(lat_rad).prime_vertical_m;
-        ((n + h_m) * cos(lat_rad), (n * (1.0 - self.e2()) + h_m) * sin(lat_rad))
+        (
+            (n + h_m) * cos(lat_rad),
+            (n * (1.0 - self.e2()) + h_m) * sin(lat_rad),
+        )
     }
 
     /// ECEF position (m) of geodetic `(lat_rad, lon_rad, h_m)`.

@@ -104,7 +104,10 @@ impl<F: Frame> Vector<F> {
 
     /// Wraps a nalgebra vector whose components are already in frame `F`.
     pub const fn from_nalgebra(v: Vector3<f64>) -> Self {
-        Self { v, frame: PhantomData }
+        Self {
+            v,
+            frame: PhantomData,
+        }
     }
 
     /// The components as a nalgebra vector (the frame is dropped).
@@ -250,7 +253,13 @@ pub struct Rotation<From: Frame, To: Frame> {
 
 impl<From: Frame, To: Frame> fmt::Debug for Rotation<From, To> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "Rotation<{}→{}>{:?}", From::NAME, To::NAME, self.r.matrix())
+        write!(
+            f,
+            "Rotation<{}→{}>{:?}",
+            From::NAME,
+            To::NAME,
+            self.r.matrix()
+        )
     }
 }
 
@@ -262,7 +271,10 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
 
     /// Wraps a nalgebra rotation that maps `From` components to `To` components.
     pub const fn from_nalgebra(r: Rotation3<f64>) -> Self {
-        Self { r, frames: PhantomData }
+        Self {
+            r,
+            frames: PhantomData,
+        }
     }
 
     /// From a Hamilton unit quaternion `q` with `v_To = q v_From q*`, given as `(w, x, y, z)`.
@@ -273,7 +285,9 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
         if !(n.is_finite() && n > 0.0) {
             return None;
         }
-        Some(Self::from_nalgebra(UnitQuaternion::new_normalize(q).to_rotation_matrix()))
+        Some(Self::from_nalgebra(
+            UnitQuaternion::new_normalize(q).to_rotation_matrix(),
+        ))
     }
 
     /// From roll φ, pitch θ, yaw ψ (rad), the aerospace 3-2-1 sequence: `C = Rz(ψ) Ry(θ) Rx(φ)`,
@@ -358,7 +372,10 @@ pub fn flu_to_frd() -> Rotation<Flu, Body> {
 /// `C_b^n` from a ROS orientation: the quaternion of body FLU in world ENU (REP-103),
 /// `C_flu^enu`, turned into `C_frd^ned = C_enu^ned C_flu^enu C_frd^flu`.
 pub fn body_to_ned_from_ros(q_enu_flu: &Rotation<Flu, Enu>) -> Rotation<Body, Ned> {
-    flu_to_frd().inverse().and_then(q_enu_flu).and_then(&enu_to_ned())
+    flu_to_frd()
+        .inverse()
+        .and_then(q_enu_flu)
+        .and_then(&enu_to_ned())
 }
 
 #[cfg(test)]

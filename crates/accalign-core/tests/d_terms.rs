@@ -26,8 +26,23 @@ fn exact_d_terms_match_every_case() {
         let name = case["name"].as_str().unwrap();
         let d = DTerms::from_ned(&d_exact(&WGS84, &state_of(case)));
         let e = &case["expected"];
-        assert_close(&format!("{name} D1"), d.d1_mps2, num(e, "D1_mps2"), CLOSED_FORM_TOL);
-        assert_close(&format!("{name} D2"), d.d2_mps2, num(e, "D2_mps2"), CLOSED_FORM_TOL);
-        assert_close(&format!("{name} D"), d.d_mps2, num(e, "D_mps2"), CLOSED_FORM_TOL);
+        assert_close(
+            &format!("{name} D1"),
+            d.d1_mps2,
+            num(e, "D1_mps2"),
+            CLOSED_FORM_TOL,
+        );
+        assert_close(
+            &format!("{name} D2"),
+            d.d2_mps2,
+            num(e, "D2_mps2"),
+            CLOSED_FORM_TOL,
+        );
+        assert_close(
+            &format!("{name} D"),
+            d.d_mps2,
+            num(e, "D_mps2"),
+            CLOSED_FORM_TOL,
+        );
     }
 }

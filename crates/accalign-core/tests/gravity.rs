@@ -12,11 +12,36 @@ fn height_terms_match_every_case() {
         let (lat, h) = (num(c, "lat_rad"), num(c, "h_m"));
         let tag = format!("lat {lat} h {h}");
         let t = CLOSED_FORM_TOL;
-        assert_close(&tag, somigliana_mps2(&WGS84, lat), num(c, "g0_somigliana_mps2"), t);
-        assert_close(&tag, gravitation_surface_mps2(&WGS84, lat), num(c, "G0_mps2"), t);
-        assert_close(&tag, gravitation_eq8_mps2(&WGS84, lat, h), num(c, "Gz_eq8_mps2"), t);
-        assert_close(&tag, gravitation_eq9_mps2(&WGS84, lat, h), num(c, "Gz_eq9_mps2"), t);
-        assert_close(&tag, height_term_mps2(&WGS84, lat, h), num(c, "height_term_exact_mps2"), t);
+        assert_close(
+            &tag,
+            somigliana_mps2(&WGS84, lat),
+            num(c, "g0_somigliana_mps2"),
+            t,
+        );
+        assert_close(
+            &tag,
+            gravitation_surface_mps2(&WGS84, lat),
+            num(c, "G0_mps2"),
+            t,
+        );
+        assert_close(
+            &tag,
+            gravitation_eq8_mps2(&WGS84, lat, h),
+            num(c, "Gz_eq8_mps2"),
+            t,
+        );
+        assert_close(
+            &tag,
+            gravitation_eq9_mps2(&WGS84, lat, h),
+            num(c, "Gz_eq9_mps2"),
+            t,
+        );
+        assert_close(
+            &tag,
+            height_term_mps2(&WGS84, lat, h),
+            num(c, "height_term_exact_mps2"),
+            t,
+        );
         let lin = height_term_linear_mps2(&WGS84, lat, h);
         assert_close(&tag, lin, num(c, "height_term_linear_mps2"), t);
         let fz = somigliana_mps2(&WGS84, lat) + height_term_mps2(&WGS84, lat, h);

@@ -14,7 +14,9 @@ pub fn vectors() -> Value {
 
 /// `v[key]` as f64; panics with the key's name when absent (a broken fixture).
 pub fn num(v: &Value, key: &str) -> f64 {
-    v[key].as_f64().unwrap_or_else(|| panic!("fixture has no number at {key:?}: {v}"))
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("fixture has no number at {key:?}: {v}"))
 }
 
 /// Asserts `got ≈ want` within `tol` absolute or `tol` relative, naming what was compared.
