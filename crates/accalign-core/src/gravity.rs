@@ -50,7 +50,8 @@ pub fn normal_gravity_mps2(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
 
 /// Second-order free-air normal gravity (m/s²) (Hofmann-Wellenhof & Moritz 2006 eq. 2-124):
 /// `γ_h = γ0 [1 − 2/a (1 + f + m − 2 f sin²φ) h + 3 h²/a²]`, `m = ω² a² b / GM`.
-/// Valid for small |h| (errs by ~1e-6 m/s² at 10 km), also slightly below the ellipsoid.
+/// First order in f and m: errs by up to ≈ 1.1e-10 s⁻² × h against [`normal_gravity_mps2`]
+/// (0.011 mGal per km, 0.07 mGal at 10 km); usable slightly below the ellipsoid too.
 pub fn normal_gravity_free_air_2nd_order_mps2(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
     let (a, f) = (ell.a_m, ell.flattening);
     let m = ell.omega_radps * ell.omega_radps * a * a * ell.b_m() / ell.gm_m3ps2;
