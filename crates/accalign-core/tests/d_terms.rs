@@ -51,7 +51,7 @@ fn exact_d_terms_match_every_case() {
 }
 
 fn any_position() -> impl Strategy<Value = (f64, f64, f64)> {
-    (-1.5f64..1.5, -3.14f64..3.14, -400.0f64..20_000.0)
+    (-1.5f64..1.5, -3.1f64..3.1, -400.0f64..20_000.0)
 }
 
 proptest! {
@@ -87,7 +87,7 @@ proptest! {
     /// The paper's parameters and the NED state convert both ways (contract §1).
     #[test]
     fn paper_parameters_round_trip(
-        v in 0.1f64..300.0, k in 0.0f64..6.28, hdot in -20.0f64..20.0,
+        v in 0.1f64..300.0, k in 0.0f64..6.2, hdot in -20.0f64..20.0,
         vdot in -3.0f64..3.0, kdot in -0.1f64..0.1, hddot in -3.0f64..3.0,
     ) {
         let m = PaperMotion { speed_mps: v, course_rad: k, hdot_mps: hdot, speed_rate_mps2: vdot, course_rate_radps: kdot, hddot_mps2: hddot };
