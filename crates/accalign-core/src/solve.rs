@@ -1,10 +1,11 @@
 //! Convex solvers built on clarabel (needs the `std` feature): bounded least squares from
 //! accumulated normal equations (the alignment estimate of [`crate::alignment`], multi-position
-//! calibration).
+//! calibration) and the weighted-log-utility allocation of [`crate::budget::optimal`].
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+    DefaultSettingsBuilder, DefaultSolver, ExponentialConeT, IPSolver, NonnegativeConeT,
+    SecondOrderConeT, SolverStatus, SupportedConeT,
 };
 use nalgebra::{DMatrix, DVector};
 
@@ -59,65 +60,37 @@ pub fn bounded_least_squares(
     let p = upper_triangle_csc(h);
     let q: Vec<f64> = g.iter().map(|v| -v).collect();
     let (a, b) = box_rows(lo, hi);
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(200)
-        .build()
-        .map_err(|e| SolveError::NotSolved(e.to_string()))?;
-    let cones = [NonnegativeConeT(b.len())];
-    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-        .map_err(|e| SolveError::NotSolved(e.to_string()))?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            let x = DVector::from_column_slice(&solver.solution.x);
-            let active = active_bounds(&x, lo, hi);
-            Ok(BoundedSolution { x, active })
-        }
-        other => Err(SolveError::NotSolved(format!("{other:?}"))),
-    }
+    let x = solve_conic(&p, &q, &a, &b, &[NonnegativeConeT(b.len())])?;
+    let x = DVector::from_vec(x);
+    let active = active_bounds(&x, lo, hi);
+    Ok(BoundedSolution { x, active })
 }
 
 fn upper_triangle_csc(h: &DMatrix<f64>) -> CscMatrix<f64> {
     let n = h.ncols();
-    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-    for j in 0..n {
-        for i in 0..=j {
-            let v = 0.5 * (h[(i, j)] + h[(j, i)]);
-            if v != 0.0 {
-                rowval.push(i);
-                nzval.push(v);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    CscMatrix::new(n, n, colptr, rowval, nzval)
+    let triplets: Vec<_> = (0..n)
+        .flat_map(|j| (0..=j).map(move |i| (i, j)))
+        .map(|(i, j)| (i, j, 0.5 * (h[(i, j)] + h[(j, i)])))
+        .collect();
+    csc_from_triplets(n, n, &triplets)
 }
 
 /// Rows `x_i ≤ hi_i` and `−x_i ≤ −lo_i` for the finite bounds only, as `A x ≤ b`.
 fn box_rows(lo: &[f64], hi: &[f64]) -> (CscMatrix<f64>, Vec<f64>) {
-    let n = lo.len();
-    let upper: Vec<usize> = (0..n).filter(|&i| hi[i].is_finite()).collect();
-    let lower: Vec<usize> = (0..n).filter(|&i| lo[i].is_finite()).collect();
-    let (mut colptr, mut rowval, mut nzval) = (vec![0usize], Vec::new(), Vec::new());
-    for j in 0..n {
-        if let Some(r) = upper.iter().position(|&i| i == j) {
-            rowval.push(r);
-            nzval.push(1.0);
-        }
-        if let Some(r) = lower.iter().position(|&i| i == j) {
-            rowval.push(upper.len() + r);
-            nzval.push(-1.0);
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(upper.len() + lower.len(), n, colptr, rowval, nzval);
-    let b = upper
+    let upper = (0..lo.len())
+        .filter(|&i| hi[i].is_finite())
+        .map(|i| (i, 1.0, hi[i]));
+    let lower = (0..lo.len())
+        .filter(|&i| lo[i].is_finite())
+        .map(|i| (i, -1.0, -lo[i]));
+    let rows: Vec<(usize, f64, f64)> = upper.chain(lower).collect();
+    let triplets: Vec<_> = rows
         .iter()
-        .map(|&i| hi[i])
-        .chain(lower.iter().map(|&i| -lo[i]))
+        .enumerate()
+        .map(|(r, &(i, sign, _))| (r, i, sign))
         .collect();
-    (a, b)
+    let b = rows.iter().map(|r| r.2).collect();
+    (csc_from_triplets(rows.len(), lo.len(), &triplets), b)
 }
 
 fn active_bounds(x: &DVector<f64>, lo: &[f64], hi: &[f64]) -> Vec<Option<bool>> {
@@ -139,6 +112,114 @@ fn active_bounds(x: &DVector<f64>, lo: &[f64], hi: &[f64]) -> Vec<Option<bool>> 
             }
         })
         .collect()
+}
+
+/// How per-parameter contributions `a_i u_i` combine under one constraint of
+/// [`max_weighted_log`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Combination {
+    /// Worst-case sum `Σ a_i u_i ≤ 1` (a linear cone row).
+    Linear,
+    /// Root-sum-square `sqrt(Σ (a_i u_i)²) ≤ 1` (a second-order cone).
+    Rss,
+}
+
+/// Maximises `Σ w_i log u_i` over `u > 0` subject to one constraint per row `a` of `rows`
+/// (`a_i ≥ 0`, one coefficient per variable), combined as `combination`, ≤ 1. Each
+/// `log u_i` is bounded by an exponential cone `(t_i, 1, u_i) ∈ K_exp`, each RSS constraint is
+/// a second-order cone. Variables with `w_i = 0` must not be unbounded: give them a
+/// non-zero coefficient in some row.
+pub fn max_weighted_log(
+    weights: &[f64],
+    rows: &[Vec<f64>],
+    combination: Combination,
+) -> Result<Vec<f64>, SolveError> {
+    let n = weights.len();
+    if rows.is_empty() || rows.iter().any(|r| r.len() != n) {
+        return Err(SolveError::Dimension(
+            "every row needs one coefficient per weight",
+        ));
+    }
+    let ok = |v: &f64| v.is_finite() && *v >= 0.0;
+    if !weights.iter().all(ok) || !rows.iter().flatten().all(ok) {
+        return Err(SolveError::InvalidInput);
+    }
+    // Variables x = [t_1..t_n, u_1..u_n]; minimise −Σ w_i t_i.
+    let q: Vec<f64> = weights
+        .iter()
+        .map(|w| -w)
+        .chain(core::iter::repeat_n(0.0, n))
+        .collect();
+    let mut triplets: Vec<(usize, usize, f64)> = Vec::new();
+    let mut b = Vec::new();
+    let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+    for i in 0..n {
+        // s = b − A x = (t_i, 1, u_i) ∈ K_exp
+        let r = b.len();
+        triplets.push((r, i, -1.0));
+        triplets.push((r + 2, n + i, -1.0));
+        b.extend([0.0, 1.0, 0.0]);
+        cones.push(ExponentialConeT());
+    }
+    for a in rows {
+        let r = b.len();
+        match combination {
+            Combination::Linear => {
+                triplets.extend(a.iter().enumerate().map(|(i, &ai)| (r, n + i, ai)));
+                b.push(1.0);
+                cones.push(NonnegativeConeT(1));
+            }
+            Combination::Rss => {
+                triplets.extend(a.iter().enumerate().map(|(i, &ai)| (r + 1 + i, n + i, -ai)));
+                b.push(1.0);
+                b.extend(core::iter::repeat_n(0.0, n));
+                cones.push(SecondOrderConeT(n + 1));
+            }
+        }
+    }
+    let a = csc_from_triplets(b.len(), 2 * n, &triplets);
+    let p = CscMatrix::zeros((2 * n, 2 * n));
+    let x = solve_conic(&p, &q, &a, &b, &cones)?;
+    Ok(x[n..].to_vec())
+}
+
+fn csc_from_triplets(m: usize, n: usize, triplets: &[(usize, usize, f64)]) -> CscMatrix<f64> {
+    let mut sorted: Vec<_> = triplets.iter().filter(|t| t.2 != 0.0).copied().collect();
+    sorted.sort_by_key(|&(r, c, _)| (c, r));
+    let mut colptr = vec![0usize; n + 1];
+    for &(_, c, _) in &sorted {
+        colptr[c + 1] += 1;
+    }
+    for c in 0..n {
+        colptr[c + 1] += colptr[c];
+    }
+    let rowval = sorted.iter().map(|t| t.0).collect();
+    let nzval = sorted.iter().map(|t| t.2).collect();
+    CscMatrix::new(m, n, colptr, rowval, nzval)
+}
+
+fn solve_conic(
+    p: &CscMatrix<f64>,
+    q: &[f64],
+    a: &CscMatrix<f64>,
+    b: &[f64],
+    cones: &[SupportedConeT<f64>],
+) -> Result<Vec<f64>, SolveError> {
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .max_iter(200)
+        .tol_gap_abs(1e-10)
+        .tol_gap_rel(1e-10)
+        .tol_feas(1e-10)
+        .build()
+        .map_err(|e| SolveError::NotSolved(e.to_string()))?;
+    let mut solver = DefaultSolver::new(p, q, a, b, cones, settings)
+        .map_err(|e| SolveError::NotSolved(e.to_string()))?;
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Ok(solver.solution.x.clone()),
+        other => Err(SolveError::NotSolved(format!("{other:?}"))),
+    }
 }
 
 #[cfg(test)]

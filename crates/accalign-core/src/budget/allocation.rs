@@ -164,7 +164,7 @@ impl GridRange {
     }
 
     /// The number of points actually visited, `max(steps, 1)`.
-    fn points(&self) -> usize {
+    pub fn points(&self) -> usize {
         self.steps.max(1)
     }
 
