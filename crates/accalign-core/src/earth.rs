@@ -87,6 +87,15 @@ impl Ellipsoid {
         }
     }
 
+    /// Latitude derivatives of the radii `(dM/dφ, dN/dφ)` (m/rad) (theory §8):
+    /// `M' = 3 M e2 sin φ cos φ / (1 − e2 sin²φ)`, `N' = N e2 sin φ cos φ / (1 − e2 sin²φ)`.
+    pub fn radii_derivatives(&self, lat_rad: f64) -> (f64, f64) {
+        let (s, c) = (sin(lat_rad), cos(lat_rad));
+        let r = self.radii(lat_rad);
+        let q = self.e2() * s * c / (1.0 - self.e2() * s * s);
+        (3.0 * r.meridian_m * q, r.prime_vertical_m * q)
+    }
+
     /// Exact geocentric radius of the ellipsoid surface (m) at geodetic latitude `lat_rad`:
     /// `r0² = (a⁴cos²φ + b⁴sin²φ)/(a²cos²φ + b²sin²φ)` (theory §6.1).
     pub fn geocentric_radius_m(&self, lat_rad: f64) -> f64 {

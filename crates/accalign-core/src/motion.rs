@@ -127,6 +127,47 @@ impl NavState {
     }
 }
 
+/// Time derivatives of geodetic coordinates: `(φ̇, λ̇, ḣ)` (rad/s, rad/s, m/s) or their second
+/// derivatives `(φ̈, λ̈, ḧ)` (rad/s², rad/s², m/s²).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GeodeticRates {
+    /// Latitude rate (rad/s) or acceleration (rad/s²).
+    pub lat: f64,
+    /// Longitude rate (rad/s) or acceleration (rad/s²).
+    pub lon: f64,
+    /// Height rate (m/s) or acceleration (m/s²), up positive.
+    pub h: f64,
+}
+
+impl NavState {
+    /// The state of a point moving along geodetic coordinates with first derivatives `d1` and
+    /// second derivatives `d2` (theory §6.1, contract §1): `v_N = (M+h) φ̇`,
+    /// `v_E = (N+h) cos φ λ̇`, `v_D = −ḣ`, and `a^n = dv^n/dt` by the chain rule,
+    /// `a_N = (M+h) φ̈ + (M' φ̇ + ḣ) φ̇`,
+    /// `a_E = (N+h) cos φ λ̈ + [(N' φ̇ + ḣ) cos φ − (N+h) sin φ φ̇] λ̇`, `a_D = −ḧ`.
+    pub fn from_geodetic_rates(
+        ell: &Ellipsoid,
+        lat_rad: f64,
+        lon_rad: f64,
+        h_m: f64,
+        d1: &GeodeticRates,
+        d2: &GeodeticRates,
+    ) -> Self {
+        let (rm, rn) = radii_at_height_m(ell, lat_rad, h_m);
+        let (dm, dn) = ell.radii_derivatives(lat_rad);
+        let (s, c) = (sin(lat_rad), cos(lat_rad));
+        let a_n = rm * d2.lat + (dm * d1.lat + d1.h) * d1.lat;
+        let a_e = rn * c * d2.lon + ((dn * d1.lat + d1.h) * c - rn * s * d1.lat) * d1.lon;
+        Self {
+            lat_rad,
+            lon_rad,
+            h_m,
+            v_ned_mps: Vector::new(rm * d1.lat, rn * c * d1.lon, -d1.h),
+            a_ned_mps2: Vector::new(a_n, a_e, -d2.h),
+        }
+    }
+}
+
 /// Earth rate in NED `Ω_ie^n = Ω (cos φ, 0, −sin φ)` (rad/s) (contract §1).
 pub fn earth_rate_ned(ell: &Ellipsoid, lat_rad: f64) -> Vector<Ned> {
     let w = ell.omega_radps;

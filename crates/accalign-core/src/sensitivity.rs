@@ -122,21 +122,18 @@ struct Local {
 }
 
 impl Local {
-    /// M' = 3 M e2 sin φ cos φ / (1 − e2 sin²φ), N' = N e2 sin φ cos φ / (1 − e2 sin²φ)
-    /// (theory §8).
+    /// M', N' from [`Ellipsoid::radii_derivatives`] (theory §8).
     fn new(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> Self {
-        let (s, c) = (sin(lat_rad), cos(lat_rad));
-        let radii = ell.radii(lat_rad);
-        let q = ell.e2() * s * c / (1.0 - ell.e2() * s * s);
         let (rm, rn) = radii_at_height_m(ell, lat_rad, h_m);
+        let (dm, dn) = ell.radii_derivatives(lat_rad);
         Self {
-            sin_phi: s,
-            cos_phi: c,
+            sin_phi: sin(lat_rad),
+            cos_phi: cos(lat_rad),
             tan_phi: tan(lat_rad),
             rm,
             rn,
-            dm: 3.0 * radii.meridian_m * q,
-            dn: radii.prime_vertical_m * q,
+            dm,
+            dn,
             w: ell.omega_radps,
         }
     }
