@@ -205,6 +205,68 @@ impl AlignmentAccumulator {
     }
 }
 
+impl AlignmentEstimate {
+    /// The model residual `y − (b + μ × f + diag(f) s)` (m/s²) of one sample under this
+    /// estimate, `y = f_meas − f_true`, `f` = `f_true`, both in the triad's axes.
+    pub fn residual(&self, y: &Vector<Body>, f_true: &Vector<Body>) -> Vector<Body> {
+        let x = &self.x;
+        let (b, mu) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+        let f = f_true.as_nalgebra();
+        let model = b + mu.cross(f) + Vector3::new(x[6] * f.x, x[7] * f.y, x[8] * f.z);
+        Vector::from_nalgebra(y.as_nalgebra() - model)
+    }
+
+    /// The same estimate with every 1-sigma multiplied by `factor` (e.g. the square root of a
+    /// [`ResidualCorrelation::inflation`]).
+    pub fn with_sigma_scaled(mut self, factor: f64) -> Self {
+        self.sigma = self.sigma.map(|s| s * factor);
+        self
+    }
+}
+
+/// Variance inflation for time-correlated residuals, by batch means: residuals summed over
+/// batches of consecutive samples; with independent residuals `Σ_b S_b² ≈ Σ_i r_i²`, with
+/// correlated ones (e.g. navigation-derived acceleration smoothed over a window) the ratio is
+/// the effective number of correlated samples, `1 + 2 Σ_k ρ_k`. Constant memory, no_std.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ResidualCorrelation {
+    batch: [f64; 3],
+    batch_n: u64,
+    sum_batch_sq: [f64; 3],
+    sum_sq: [f64; 3],
+}
+
+impl ResidualCorrelation {
+    /// Adds one residual (m/s², per axis) to the current batch.
+    pub fn push(&mut self, r: &Vector<Body>) {
+        for (k, v) in r.to_array().into_iter().enumerate() {
+            self.batch[k] += v;
+            self.sum_sq[k] += v * v;
+        }
+        self.batch_n += 1;
+    }
+
+    /// Closes the current batch (call at batch boundaries, e.g. every few smoothing windows).
+    pub fn end_batch(&mut self) {
+        if self.batch_n == 0 {
+            return;
+        }
+        for k in 0..3 {
+            self.sum_batch_sq[k] += self.batch[k] * self.batch[k];
+        }
+        (self.batch, self.batch_n) = ([0.0; 3], 0);
+    }
+
+    /// The variance inflation factor (≥ 1): the largest over the axes of `Σ S_b² / Σ r_i²`.
+    /// 1 when there is no closed batch.
+    pub fn inflation(&self) -> f64 {
+        (0..3)
+            .filter(|&k| self.sum_sq[k] > 0.0)
+            .map(|k| self.sum_batch_sq[k] / self.sum_sq[k])
+            .fold(1.0, f64::max)
+    }
+}
+
 /// Row `axis` of the Jacobian of `y = b + μ × f + diag(f) s` with respect to `(b, μ, s)`.
 fn jacobian_row(axis: usize, f: &Vector3<f64>) -> StateVec {
     let mut j = StateVec::zeros();

@@ -55,7 +55,7 @@ pub fn apparent_vertical_angle_rad<F: Frame>(
 /// finite and non-zero.
 pub fn apparent_vertical_angle_small_rad(f: &Vector<Ned>) -> Result<f64, VerticalError> {
     let norm = InvalidInput::positive("|f_mps2|", f.norm())?;
-    Ok(horizontal_norm(f) / norm)
+    Ok(horizontal_specific_force_mps2(f) / norm)
 }
 
 /// Small-angle tilt `θ ≈ sqrt(f_N² + f_E²)/g` (rad) of `f` (m/s², NED) over the gravity
@@ -68,7 +68,7 @@ pub fn apparent_vertical_angle_small_over_g_rad(
     g_mps2: f64,
 ) -> Result<f64, VerticalError> {
     let g = InvalidInput::positive("g_mps2", g_mps2)?;
-    Ok(horizontal_norm(f) / g)
+    Ok(horizontal_specific_force_mps2(f) / g)
 }
 
 /// **Legacy, do not use for new work.** The paper's eq. (1) as printed, `θ = arccos(f_z/g)`
@@ -117,7 +117,7 @@ impl Tilt {
 /// deflection (ζ, η) to first order.
 pub fn tilt_ned(f: &Vector<Ned>) -> Result<Tilt, VerticalError> {
     InvalidInput::unit("f_mps2", f)?;
-    let h = horizontal_norm(f);
+    let h = horizontal_specific_force_mps2(f);
     let theta = atan2(h, -f.down());
     if h == 0.0 {
         return Ok(Tilt {
@@ -135,7 +135,7 @@ pub fn tilt_ned(f: &Vector<Ned>) -> Result<Tilt, VerticalError> {
 /// the vertical, from the horizontal specific force of `f` (m/s², NED) (theory §7):
 /// `Γ = |ε| sqrt(f_N² + f_E²)`, the worst case over the azimuth of the tilt.
 pub fn gamma_mps2(tilt_rad: f64, f: &Vector<Ned>) -> f64 {
-    abs(tilt_rad) * horizontal_norm(f)
+    abs(tilt_rad) * horizontal_specific_force_mps2(f)
 }
 
 /// Γ (m/s²) in its general form (theory §7): `Γ = |ε| sqrt((gζ + D1)² + (gη + D2)²)`, for a
@@ -210,7 +210,8 @@ pub fn max_tilt_great_circle_rad(
     )
 }
 
-/// `sqrt(f_N² + f_E²)`.
-fn horizontal_norm(f: &Vector<Ned>) -> f64 {
+/// The horizontal specific force `|f_h| = sqrt(f_N² + f_E²)` (m/s²) of `f` (m/s², NED),
+/// the quantity that tilts the apparent vertical and makes Γ (theory §3, §7).
+pub fn horizontal_specific_force_mps2(f: &Vector<Ned>) -> f64 {
     sqrt(f.north() * f.north() + f.east() * f.east())
 }

@@ -138,3 +138,27 @@ fn non_finite_samples_are_refused() {
     assert!(!acc.push(&Vector::new(f64::NAN, 0.0, 0.0), &f));
     assert_eq!(acc.count(), 0);
 }
+
+#[test]
+fn batch_means_inflation_measures_the_correlation_length() {
+    use accalign_core::alignment::ResidualCorrelation;
+    let mut rng = StdRng::seed_from_u64(11);
+    let noise = Normal::new(0.0, 1.0).unwrap();
+    // White residuals: inflation ≈ 1. Residuals held constant over runs of 10: ≈ 10.
+    let (mut white, mut held) = (ResidualCorrelation::default(), ResidualCorrelation::default());
+    let mut value = 0.0;
+    for i in 0..200_000 {
+        let w: f64 = noise.sample(&mut rng);
+        white.push(&Vector::new(w, w, w));
+        if i % 10 == 0 {
+            value = noise.sample(&mut rng);
+        }
+        held.push(&Vector::new(value, value, value));
+        if i % 100 == 99 {
+            white.end_batch();
+            held.end_batch();
+        }
+    }
+    assert!((white.inflation() - 1.0).abs() < 0.1, "white: {}", white.inflation());
+    assert!((held.inflation() - 10.0).abs() < 1.0, "held: {}", held.inflation());
+}

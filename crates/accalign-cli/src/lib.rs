@@ -1,0 +1,49 @@
+//! # accalign-cli
+//!
+//! The `accalign` command-line tool as a library: MCAP input (ROS 2 CDR and JSON decoders,
+//! channel-role detection, a time-ordered stream of frame-typed samples), the static-interval
+//! detector, and the `inspect` command. The binary (`src/main.rs`) only parses the command line,
+//! calls [`run`] and maps the error to an exit code.
+//!
+//! | module | content |
+//! | --- | --- |
+//! | [`error`] | [`Error`] with the exit-code class of contract §6 |
+//! | [`msg`] | sans-io decoders/encoders and the ENU/FLU → NED/FRD boundary |
+//! | [`schemas`] | the project's embedded JSON Schemas |
+//! | [`input`] | opening an MCAP, role detection, the ordered message stream and its counters |
+//! | [`statics`] | static-interval detector with noise-adapted thresholds |
+//! | [`gravity_check`] | static |f| against WGS-84 normal gravity |
+//! | [`cli`] | clap argument structs |
+//! | [`commands`] | one module per subcommand |
+//! | [`progress`] | progress bar on stderr |
+//! | [`replay`] | the replay engine: navigation at IMU stamps, compensation, estimation, output |
+//! | [`interrupt`] | Ctrl-C handling (exit 130, no partial output) |
+//! | [`simulate`] | scenario files, trajectory on WGS-84, sensor models, simulated MCAP + truth JSON |
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod cli;
+pub mod commands;
+pub mod error;
+pub mod gravity_check;
+pub mod input;
+pub mod interrupt;
+pub mod msg;
+pub mod progress;
+pub mod replay;
+pub mod schemas;
+pub mod simulate;
+pub mod statics;
+
+pub use error::{Error, ExitClass, Result};
+
+/// Runs one parsed command line.
+pub fn run(cli: cli::Cli) -> Result<()> {
+    let ctx = commands::Context { progress: !cli.no_progress };
+    match cli.command {
+        cli::Command::Inspect(args) => commands::inspect::run(&ctx, &args),
+        cli::Command::Replay(args) => commands::replay::run(&ctx, &args),
+        cli::Command::Simulate(args) => commands::simulate::run(&ctx, &args),
+    }
+}

@@ -1,0 +1,162 @@
+//! `ros2msg` schema texts of the ROS 2 message types the tool writes (and reads), in the form
+//! rosbag2 stores them in an MCAP schema record (stack-notes §2): the top-level `.msg` text, then
+//! for each dependency, depth-first and once, an empty line, a line of 80 `=`, a line
+//! `MSG: pkg/Type` and that type's `.msg` text. Comments are stripped; constants are kept.
+
+macro_rules! dep {
+    ($name:literal, $body:expr) => {
+        concat!(
+            "\n================================================================================\n",
+            "MSG: ",
+            $name,
+            "\n",
+            $body
+        )
+    };
+}
+
+macro_rules! time_msg {
+    () => {
+        "int32 sec\nuint32 nanosec\n"
+    };
+}
+macro_rules! header_msg {
+    () => {
+        "builtin_interfaces/Time stamp\nstring frame_id\n"
+    };
+}
+macro_rules! quaternion_msg {
+    () => {
+        "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n"
+    };
+}
+macro_rules! vector3_msg {
+    () => {
+        "float64 x\nfloat64 y\nfloat64 z\n"
+    };
+}
+macro_rules! point_msg {
+    () => {
+        "float64 x\nfloat64 y\nfloat64 z\n"
+    };
+}
+macro_rules! pose_msg {
+    () => {
+        "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n"
+    };
+}
+macro_rules! twist_msg {
+    () => {
+        "geometry_msgs/Vector3 linear\ngeometry_msgs/Vector3 angular\n"
+    };
+}
+macro_rules! header_deps {
+    () => {
+        concat!(
+            dep!("std_msgs/Header", header_msg!()),
+            dep!("builtin_interfaces/Time", time_msg!())
+        )
+    };
+}
+
+/// `sensor_msgs/msg/Imu`.
+pub const IMU: &str = concat!(
+    "std_msgs/Header header\n",
+    "geometry_msgs/Quaternion orientation\n",
+    "float64[9] orientation_covariance\n",
+    "geometry_msgs/Vector3 angular_velocity\n",
+    "float64[9] angular_velocity_covariance\n",
+    "geometry_msgs/Vector3 linear_acceleration\n",
+    "float64[9] linear_acceleration_covariance\n",
+    dep!("geometry_msgs/Quaternion", quaternion_msg!()),
+    dep!("geometry_msgs/Vector3", vector3_msg!()),
+    header_deps!()
+);
+
+/// `sensor_msgs/msg/NavSatFix`.
+pub const NAV_SAT_FIX: &str = concat!(
+    "uint8 COVARIANCE_TYPE_UNKNOWN=0\n",
+    "uint8 COVARIANCE_TYPE_APPROXIMATED=1\n",
+    "uint8 COVARIANCE_TYPE_DIAGONAL_KNOWN=2\n",
+    "uint8 COVARIANCE_TYPE_KNOWN=3\n",
+    "std_msgs/Header header\n",
+    "sensor_msgs/NavSatStatus status\n",
+    "float64 latitude\n",
+    "float64 longitude\n",
+    "float64 altitude\n",
+    "float64[9] position_covariance\n",
+    "uint8 position_covariance_type\n",
+    header_deps!(),
+    dep!(
+        "sensor_msgs/NavSatStatus",
+        concat!(
+            "int8 STATUS_NO_FIX=-1\n",
+            "int8 STATUS_FIX=0\n",
+            "int8 STATUS_SBAS_FIX=1\n",
+            "int8 STATUS_GBAS_FIX=2\n",
+            "int8 status\n",
+            "uint16 SERVICE_GPS=1\n",
+            "uint16 SERVICE_GLONASS=2\n",
+            "uint16 SERVICE_COMPASS=4\n",
+            "uint16 SERVICE_GALILEO=8\n",
+            "uint16 service\n"
+        )
+    )
+);
+
+/// `geometry_msgs/msg/TwistStamped`.
+pub const TWIST_STAMPED: &str = concat!(
+    "std_msgs/Header header\n",
+    "geometry_msgs/Twist twist\n",
+    header_deps!(),
+    dep!("geometry_msgs/Twist", twist_msg!()),
+    dep!("geometry_msgs/Vector3", vector3_msg!())
+);
+
+/// `geometry_msgs/msg/QuaternionStamped`.
+pub const QUATERNION_STAMPED: &str = concat!(
+    "std_msgs/Header header\n",
+    "geometry_msgs/Quaternion quaternion\n",
+    header_deps!(),
+    dep!("geometry_msgs/Quaternion", quaternion_msg!())
+);
+
+/// `geometry_msgs/msg/Vector3Stamped`.
+pub const VECTOR3_STAMPED: &str = concat!(
+    "std_msgs/Header header\n",
+    "geometry_msgs/Vector3 vector\n",
+    header_deps!(),
+    dep!("geometry_msgs/Vector3", vector3_msg!())
+);
+
+/// `geometry_msgs/msg/PoseStamped`.
+pub const POSE_STAMPED: &str = concat!(
+    "std_msgs/Header header\n",
+    "geometry_msgs/Pose pose\n",
+    header_deps!(),
+    dep!("geometry_msgs/Pose", pose_msg!()),
+    dep!("geometry_msgs/Point", point_msg!()),
+    dep!("geometry_msgs/Quaternion", quaternion_msg!())
+);
+
+/// `nav_msgs/msg/Odometry`.
+pub const ODOMETRY: &str = concat!(
+    "std_msgs/Header header\n",
+    "string child_frame_id\n",
+    "geometry_msgs/PoseWithCovariance pose\n",
+    "geometry_msgs/TwistWithCovariance twist\n",
+    header_deps!(),
+    dep!(
+        "geometry_msgs/PoseWithCovariance",
+        "geometry_msgs/Pose pose\nfloat64[36] covariance\n"
+    ),
+    dep!("geometry_msgs/Pose", pose_msg!()),
+    dep!("geometry_msgs/Point", point_msg!()),
+    dep!("geometry_msgs/Quaternion", quaternion_msg!()),
+    dep!(
+        "geometry_msgs/TwistWithCovariance",
+        "geometry_msgs/Twist twist\nfloat64[36] covariance\n"
+    ),
+    dep!("geometry_msgs/Twist", twist_msg!()),
+    dep!("geometry_msgs/Vector3", vector3_msg!())
+);

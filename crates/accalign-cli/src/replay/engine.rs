@@ -1,0 +1,373 @@
+//! The replay engine: the time-ordered input stream in, compensated samples and the running
+//! alignment estimate out to a [`Sink`] (an MCAP writer in the CLI, arrays in Python).
+
+use std::collections::{BTreeMap, VecDeque};
+
+use accalign_core::alignment::{AlignmentAccumulator, AlignmentEstimate, ResidualCorrelation};
+use accalign_core::compensate::{Compensated, Compensator};
+use accalign_core::frames::{Body, Ned, Rotation};
+use accalign_core::motion::NavState;
+use accalign_core::vertical::horizontal_specific_force_mps2;
+
+use super::nav::{AttitudeSeries, NavMiss, NavTrack, TimeNs};
+use super::records::{AlignmentRecord, VelocitySource};
+use super::{Platform, ReplayOptions};
+use crate::error::{Error, Result};
+use crate::input::{LogMessage, Roles, StreamItem};
+use crate::msg::json::Axes;
+use crate::msg::sample::{ImuSample, Velocity};
+
+/// One compensated IMU sample handed to a sink.
+pub struct SampleOut<'a> {
+    /// IMU time (ns).
+    pub t_ns: TimeNs,
+    /// The decoded input sample.
+    pub imu: &'a ImuSample,
+    /// The raw input message of the sample.
+    pub raw: &'a LogMessage,
+    /// Navigation state used.
+    pub state: NavState,
+    /// Attitude of the sensor axes `C_b^n` used.
+    pub c_bn: Rotation<Body, Ned>,
+    /// Where the velocity came from.
+    pub velocity_source: VelocitySource,
+    /// The compensation.
+    pub out: Compensated,
+    /// Tilt of the sensor's down axis from the vertical (rad).
+    pub epsilon_rad: f64,
+    /// Horizontal specific force |f_h| (m/s²).
+    pub f_h_mps2: f64,
+}
+
+/// Where the engine's results go.
+pub trait Sink {
+    /// Called once before the stream, with the log's table of contents.
+    fn begin(&mut self, info: &crate::input::LogInfo) -> Result<()> {
+        let _ = info;
+        Ok(())
+    }
+    /// An input message to copy unchanged.
+    fn copy(&mut self, msg: &LogMessage) -> Result<()>;
+    /// One compensated IMU sample.
+    fn sample(&mut self, s: &SampleOut<'_>) -> Result<()>;
+    /// A running estimate of the alignment.
+    fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()>;
+}
+
+/// Running statistics of one D term (mGal).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct TermStats {
+    /// Smallest value.
+    pub min: f64,
+    /// Largest value.
+    pub max: f64,
+    sum_sq: f64,
+    n: u64,
+}
+
+impl TermStats {
+    fn push(&mut self, x: f64) {
+        if self.n == 0 {
+            (self.min, self.max) = (x, x);
+        }
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+        self.sum_sq += x * x;
+        self.n += 1;
+    }
+
+    /// Root mean square.
+    pub fn rms(&self) -> f64 {
+        if self.n == 0 { 0.0 } else { (self.sum_sq / self.n as f64).sqrt() }
+    }
+}
+
+/// What the engine counted and estimated.
+#[derive(Clone, Debug, Default)]
+pub struct EngineResult {
+    /// IMU messages seen.
+    pub imu_messages: u64,
+    /// IMU samples compensated.
+    pub imu_compensated: u64,
+    /// Rejected or flagged samples by reason (`role:reason`).
+    pub rejected: BTreeMap<String, u64>,
+    /// The alignment accumulator over all compensated samples.
+    pub accumulator: AlignmentAccumulator,
+    /// D1, D2, D statistics (mGal).
+    pub d_terms_mgal: [TermStats; 3],
+    /// Sum of |f_meas| and of |f_expected| (m/s²), for the scale check.
+    pub norm_sums: (f64, f64),
+    /// Axes of the input IMU messages.
+    pub sensor_axes: Axes,
+    /// First and last IMU time compensated (ns).
+    pub span_ns: Option<(TimeNs, TimeNs)>,
+    /// Batch-means correlation of the residuals under the running estimate; its
+    /// [`ResidualCorrelation::inflation`] scales the variance of the final estimate.
+    pub correlation: ResidualCorrelation,
+}
+
+/// The engine's state between stream items.
+pub struct Engine<'a> {
+    opts: &'a ReplayOptions,
+    roles: &'a Roles,
+    comp: Compensator,
+    track: NavTrack,
+    attitudes: AttitudeSeries,
+    pending: VecDeque<(ImuSample, LogMessage)>,
+    next_alignment_ns: Option<TimeNs>,
+    next_batch_ns: Option<TimeNs>,
+    running: Option<AlignmentEstimate>,
+    last_nav_ns: [Option<TimeNs>; 3],
+    /// Counters and the accumulated estimate.
+    pub result: EngineResult,
+}
+
+impl<'a> Engine<'a> {
+    /// A new engine for the detected `roles`.
+    pub fn new(opts: &'a ReplayOptions, roles: &'a Roles) -> Result<Self> {
+        if roles.position.is_none() && opts.position.is_none() {
+            return Err(Error::channel(
+                "no position: the log has no fix channel (NavSatFix, accalign.NavState, foxglove.LocationFix); give --position LAT,LON,H",
+            ));
+        }
+        let comp = Compensator { model: opts.d_model, gravity_model: opts.gravity_model, ..Compensator::new(opts.ellipsoid) };
+        Ok(Self {
+            opts,
+            roles,
+            comp,
+            track: NavTrack::default(),
+            attitudes: AttitudeSeries::default(),
+            pending: VecDeque::new(),
+            next_alignment_ns: None,
+            next_batch_ns: None,
+            running: None,
+            last_nav_ns: [None; 3],
+            result: EngineResult::default(),
+        })
+    }
+
+    fn count(&mut self, key: String) {
+        *self.result.rejected.entry(key).or_default() += 1;
+    }
+
+    /// Feeds one stream item.
+    pub fn push(&mut self, item: StreamItem, sink: &mut dyn Sink) -> Result<()> {
+        if self.opts.copy_input {
+            sink.copy(&item.message)?;
+        }
+        let d = item.decoded;
+        let rejections: Vec<String> = d.rejections().map(|(role, r)| format!("{}:{}", role.name(), r.key())).collect();
+        for key in rejections {
+            self.count(key);
+        }
+        if let Some(Ok(p)) = d.position {
+            if self.in_order(0, p.time.time_ns) {
+                let g = p.position;
+                self.track.push_position(p.time.time_ns, g.lat_rad, g.lon_rad, g.h_m);
+            }
+        }
+        if let Some(Ok(a)) = d.attitude {
+            if self.in_order(2, a.time.time_ns) {
+                self.attitudes.push(a.time.time_ns, &a.body_to_ned);
+            }
+        }
+        if let Some(Ok(v)) = d.velocity {
+            self.push_velocity(v.time.time_ns, &v.velocity);
+        }
+        if let Some(imu) = d.imu {
+            self.result.imu_messages += 1;
+            if let Ok(s) = imu {
+                self.result.sensor_axes = s.sensor_axes;
+                self.pending.push_back((s, item.message));
+            }
+        }
+        self.drain(sink)
+    }
+
+    /// Nav samples must come in time order per channel; late ones are counted and dropped.
+    fn in_order(&mut self, channel: usize, t: TimeNs) -> bool {
+        if self.last_nav_ns[channel].is_some_and(|last| t < last) {
+            let key = ["position", "velocity", "attitude"][channel];
+            self.count(format!("{key}:out_of_order"));
+            return false;
+        }
+        self.last_nav_ns[channel] = Some(t);
+        true
+    }
+
+    fn push_velocity(&mut self, t: TimeNs, v: &Velocity) {
+        let v_ned = match v {
+            Velocity::Ned(v) => Some(*v),
+            Velocity::Body(vb) => self.attitudes.at(t, self.opts.nav.gap_limit_ns).ok().map(|c| c * *vb),
+        };
+        match v_ned {
+            Some(v) if self.in_order(1, t) => self.track.push_velocity(t, &v),
+            Some(_) => {}
+            None => self.count("velocity:no_attitude_for_body_twist".into()),
+        }
+    }
+
+    /// Ends the stream: every held sample is resolved.
+    pub fn finish(&mut self, sink: &mut dyn Sink) -> Result<()> {
+        self.track.close();
+        self.attitudes.close();
+        self.drain(sink)?;
+        if let Some((_, last)) = self.result.span_ns {
+            let est = self.estimate();
+            sink.alignment(last, &self.record(last, &est))?;
+        }
+        Ok(())
+    }
+
+    fn drain(&mut self, sink: &mut dyn Sink) -> Result<()> {
+        while let Some((imu, _)) = self.pending.front() {
+            let t = imu.time.time_ns;
+            match self.resolve(t, imu) {
+                Err(NavMiss::Wait) => break,
+                Err(miss) => {
+                    self.count(format!("imu:{}", miss.key()));
+                    self.pending.pop_front();
+                }
+                Ok((state, c_bn, source)) => {
+                    if let Some((imu, raw)) = self.pending.pop_front() {
+                        self.process(&imu, &raw, state, c_bn, source, sink)?;
+                    }
+                }
+            }
+        }
+        let oldest = self.pending.front().map(|(s, _)| s.time.time_ns);
+        if let Some(t) = oldest {
+            self.track.prune_before(t, &self.opts.nav);
+            self.attitudes.prune_before(t.saturating_sub(self.opts.nav.gap_limit_ns));
+        }
+        Ok(())
+    }
+
+    fn resolve(
+        &self,
+        t: TimeNs,
+        imu: &ImuSample,
+    ) -> std::result::Result<(NavState, Rotation<Body, Ned>, VelocitySource), NavMiss> {
+        let ell = &self.opts.ellipsoid;
+        let (state, source) = match self.opts.position {
+            Some(p) => {
+                let mut state = NavState { lat_rad: p.lat_rad, lon_rad: p.lon_rad, h_m: p.h_m, ..Default::default() };
+                if self.roles.velocity.is_none() {
+                    (state, VelocitySource::Zero)
+                } else {
+                    (state.v_ned_mps, state.a_ned_mps2) = self.track.velocity_at(t, &self.opts.nav)?;
+                    (state, VelocitySource::Channel)
+                }
+            }
+            None => {
+                let source = if self.roles.velocity.is_none() {
+                    VelocitySource::DerivedFromPosition
+                } else {
+                    VelocitySource::Channel
+                };
+                (self.track.state_at(ell, t, &self.opts.nav)?, source)
+            }
+        };
+        let c_bn = self.attitude(t, imu, &state)?;
+        Ok((state, c_bn, source))
+    }
+
+    /// `C_b^n` of the sensor axes: the reference attitude channel (with the mounting), else the
+    /// IMU's own orientation, else the platform assumption (with the mounting).
+    fn attitude(
+        &self,
+        t: TimeNs,
+        imu: &ImuSample,
+        state: &NavState,
+    ) -> std::result::Result<Rotation<Body, Ned>, NavMiss> {
+        let mounting = &self.opts.mounting;
+        if self.roles.attitude.is_some() {
+            return Ok(mounting.and_then(&self.attitudes.at(t, self.opts.nav.gap_limit_ns)?));
+        }
+        if let Some(c) = imu.attitude {
+            return Ok(c);
+        }
+        let platform = match self.opts.platform {
+            Platform::Ned => Rotation::identity(),
+            Platform::Track => {
+                let v = &state.v_ned_mps;
+                Rotation::from_roll_pitch_yaw(0.0, 0.0, v.east().atan2(v.north()))
+            }
+        };
+        Ok(mounting.and_then(&platform))
+    }
+
+    fn process(
+        &mut self,
+        imu: &ImuSample,
+        raw: &LogMessage,
+        state: NavState,
+        c_bn: Rotation<Body, Ned>,
+        source: VelocitySource,
+        sink: &mut dyn Sink,
+    ) -> Result<()> {
+        let t = imu.time.time_ns;
+        let f = imu.specific_force_mps2;
+        let out = self.comp.compensate(&c_bn, &state, &f);
+        let expected = out.expected_mps2;
+        self.result.accumulator.push(&(f - expected), &expected);
+        self.track_correlation(t, &(f - expected), &expected);
+        self.result.imu_compensated += 1;
+        self.result.norm_sums.0 += f.norm();
+        self.result.norm_sums.1 += expected.norm();
+        let d = out.d_terms;
+        for (s, x) in self.result.d_terms_mgal.iter_mut().zip([d.d1_mps2, d.d2_mps2, d.d_mps2]) {
+            s.push(x / super::records::MGAL);
+        }
+        self.result.span_ns = Some(self.result.span_ns.map_or((t, t), |(a, _)| (a, t)));
+        let epsilon_rad = c_bn.matrix()[(2, 2)].clamp(-1.0, 1.0).acos();
+        let f_h_mps2 = horizontal_specific_force_mps2(&(c_bn * f));
+        let s = SampleOut { t_ns: t, imu, raw, state, c_bn, velocity_source: source, out, epsilon_rad, f_h_mps2 };
+        sink.sample(&s)?;
+        self.maybe_alignment(t, sink)
+    }
+
+    /// Batches are 15 smoothing windows long (at least 30 s): much longer than the correlation
+    /// the differentiator gives the navigation-derived acceleration, whose batch sums then
+    /// telescope to the velocity errors at the batch ends.
+    fn track_correlation(&mut self, t: TimeNs, y: &accalign_core::frames::Vector<Body>, f: &accalign_core::frames::Vector<Body>) {
+        let Some(est) = &self.running else { return };
+        let r = est.residual(y, f);
+        self.result.correlation.push(&r);
+        let batch = (30 * self.opts.nav.half_window_ns).max(30_000_000_000);
+        let next = *self.next_batch_ns.get_or_insert(t.saturating_add(batch));
+        if t >= next {
+            self.result.correlation.end_batch();
+            self.next_batch_ns = Some(t.saturating_add(batch));
+        }
+    }
+
+    fn maybe_alignment(&mut self, t: TimeNs, sink: &mut dyn Sink) -> Result<()> {
+        let period = self.opts.alignment_period_ns;
+        let next = *self.next_alignment_ns.get_or_insert(t.saturating_add(period));
+        if t >= next {
+            self.next_alignment_ns = Some(t.saturating_add(period));
+            let est = self.estimate();
+            sink.alignment(t, &self.record(t, &est))?;
+            self.running = Some(est);
+        }
+        Ok(())
+    }
+
+    /// The unconstrained estimate of everything accumulated so far, its 1-sigma inflated for
+    /// the residuals' time correlation.
+    pub fn estimate(&self) -> AlignmentEstimate {
+        let est = self.result.accumulator.solve_unconstrained(&self.opts.states);
+        est.with_sigma_scaled(self.result.correlation.inflation().sqrt())
+    }
+
+    fn record(&self, t: TimeNs, est: &AlignmentEstimate) -> AlignmentRecord {
+        AlignmentRecord::new(t, est, self.result.sensor_axes, self.opts.states.scale_factor)
+    }
+}
+
+/// The measured |f| against the expected one, for the scale warning (fraction, e.g. 0.02).
+pub fn scale_mismatch(result: &EngineResult) -> Option<f64> {
+    let (meas, exp) = result.norm_sums;
+    (result.imu_compensated > 0 && exp > 0.0).then(|| meas / exp - 1.0)
+}

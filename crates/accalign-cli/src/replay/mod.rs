@@ -1,0 +1,144 @@
+//! `accalign replay`: compensate an MCAP log end to end (contract §4–§6).
+//!
+//! [`replay`] opens the log, detects the channel roles, runs the [`engine`] over the
+//! time-ordered stream and hands every result to a [`Sink`]: [`output::McapSink`] writes the
+//! output MCAP of contract §5, the Python package collects arrays. The final estimate is solved
+//! with bounds (clarabel) and returned in a [`summary::Summary`].
+
+pub mod engine;
+pub mod nav;
+pub mod output;
+pub mod records;
+pub mod summary;
+
+use std::path::PathBuf;
+
+use accalign_core::Ellipsoid;
+use accalign_core::alignment::{AlignmentBounds, StateSelection};
+use accalign_core::frames::{Body, Rotation};
+use accalign_core::gravity::GravityModel;
+use accalign_core::motion::DModel;
+
+pub use engine::{Engine, EngineResult, SampleOut, Sink};
+pub use nav::NavOptions;
+
+use crate::error::{Error, Result};
+use crate::input::{Input, InputOptions, RoleOverrides, Roles, Scope};
+use crate::msg::sample::{GeoPosition, Rejection};
+use crate::progress::Progress;
+
+/// How the triad sits when the log has no attitude source (contract §4 "Roles").
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Platform {
+    /// Level, axes along north, east, down (the paper's set-up).
+    #[default]
+    Ned,
+    /// Level, x along the ground track (course from the velocity).
+    Track,
+}
+
+/// Everything a replay needs besides the sink.
+#[derive(Clone, Debug)]
+pub struct ReplayOptions {
+    /// The input log.
+    pub input: PathBuf,
+    /// Topic overrides of the roles.
+    pub overrides: RoleOverrides,
+    /// Fixed position for logs without a fix channel.
+    pub position: Option<GeoPosition>,
+    /// Rotation from the IMU's axes to the body whose attitude the log gives (or the
+    /// platform): `C_imu^body`, applied as `C_imu^n = C_body^n C_imu^body`.
+    pub mounting: Rotation<Body, Body>,
+    /// Platform assumption without an attitude source.
+    pub platform: Platform,
+    /// Smoothing window and gap limit.
+    pub nav: NavOptions,
+    /// Which states to estimate.
+    pub states: StateSelection,
+    /// Bounds of the final estimate.
+    pub bounds: AlignmentBounds,
+    /// Copy the input channels into the output.
+    pub copy_input: bool,
+    /// Period of the running estimate on `/accalign/alignment` (ns of log time).
+    pub alignment_period_ns: u64,
+    /// Largest fraction of IMU samples with non-finite values tolerated before exit 65.
+    pub non_finite_tolerance: f64,
+    /// Earth model.
+    pub ellipsoid: Ellipsoid,
+    /// Gravity model (closed form by default).
+    pub gravity_model: GravityModel,
+    /// D model (exact by default).
+    pub d_model: DModel,
+    /// Draw a progress bar on stderr (when it is a terminal).
+    pub progress: bool,
+}
+
+impl ReplayOptions {
+    /// Defaults for `input`: auto-detected roles, NED platform, 2 s smoothing window, 1 s gap
+    /// limit, bias and misalignment estimated within 0.5 m/s² and 5°, inputs copied.
+    pub fn new(input: PathBuf) -> Self {
+        Self {
+            input,
+            overrides: RoleOverrides::default(),
+            position: None,
+            mounting: Rotation::identity(),
+            platform: Platform::Ned,
+            nav: NavOptions::default(),
+            states: StateSelection::default(),
+            bounds: AlignmentBounds {
+                max_bias_mps2: 0.5,
+                max_misalignment_rad: 5f64.to_radians(),
+                max_scale_factor_error: 0.05,
+            },
+            copy_input: true,
+            alignment_period_ns: 1_000_000_000,
+            non_finite_tolerance: 0.01,
+            ellipsoid: accalign_core::WGS84,
+            gravity_model: GravityModel::ClosedForm,
+            d_model: DModel::Exact,
+            progress: true,
+        }
+    }
+}
+
+/// Replays the log of `opts` into `sink`; returns the summary. Exit classes per contract §6.
+pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summary> {
+    let input = Input::open(&opts.input, InputOptions::default())?;
+    let roles = Roles::detect(input.info(), &opts.overrides)?;
+    let scope = if opts.copy_input { Scope::AllChannels } else { Scope::RoleChannels };
+    let mut stream = input.stream(&roles, scope)?;
+    let total = if opts.copy_input { input.info().message_count } else { None };
+    let progress = Progress::new(opts.progress, total, "replay");
+    let mut engine = Engine::new(opts, &roles)?;
+    sink.begin(input.info())?;
+    while let Some(item) = stream.next() {
+        crate::interrupt::check()?;
+        engine.push(item?, sink)?;
+        progress.update(stream.position());
+    }
+    engine.finish(sink)?;
+    progress.finish();
+    check_non_finite(opts, &engine.result)?;
+    if engine.result.imu_compensated == 0 {
+        return Err(Error::data(format!(
+            "{}: no IMU sample could be compensated ({})",
+            opts.input.display(),
+            summary::rejection_text(&engine.result.rejected)
+        )));
+    }
+    summary::Summary::build(opts, input.info(), &roles, stream.stats(), &engine)
+}
+
+fn check_non_finite(opts: &ReplayOptions, r: &EngineResult) -> Result<()> {
+    let key = format!("imu:{}", Rejection::NonFinite("").key());
+    let bad = r.rejected.get(&key).copied().unwrap_or(0);
+    let n = r.imu_messages.max(1);
+    if bad > 0 && bad as f64 / n as f64 > opts.non_finite_tolerance {
+        return Err(Error::data(format!(
+            "{}: {bad} of {n} IMU messages have non-finite values (NaN or Inf), more than the tolerated {:.1} %",
+            opts.input.display(),
+            100.0 * opts.non_finite_tolerance
+        )));
+    }
+    Ok(())
+}

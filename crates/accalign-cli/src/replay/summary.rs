@@ -1,0 +1,327 @@
+//! The replay summary (contract §5): a stable JSON document for scripts and a readable table.
+//!
+//! Fields: `accalign_version`; `input` (path, topics of each role, `sensor_axes`, the frame each
+//! input was taken in, `duration_s`); `counts` (IMU messages, compensated, rejected by
+//! reason, messages per channel); `estimate` (bias, misalignment and optional scale-factor
+//! errors with 1-sigma, in the input's axes with the model `f_meas = f_true + μ × f_true + b`;
+//! observability; the active bounds); `residual.rms_mps2`; `d_terms_mGal` (min, max, rms of
+//! D1, D2, D); `warnings`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use accalign_core::alignment::{AlignmentEstimate, STATES};
+use serde::Serialize;
+
+use super::engine::{Engine, TermStats, scale_mismatch};
+use super::records::in_sensor_axes;
+use super::ReplayOptions;
+use crate::error::Result;
+use crate::input::{LogInfo, RoleChoice, Roles, StreamStats};
+use crate::msg::json::Axes;
+
+/// The whole summary.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Version of the tool that wrote it.
+    pub accalign_version: String,
+    /// What was read.
+    pub input: InputSummary,
+    /// Message counts.
+    pub counts: Counts,
+    /// The final (bounded) estimate.
+    pub estimate: Estimate,
+    /// Residuals after the fit.
+    pub residual: Residual,
+    /// Statistics of the D terms (mGal), keys `D1`, `D2`, `D`.
+    #[serde(rename = "d_terms_mGal")]
+    pub d_terms_mgal: BTreeMap<String, TermSummary>,
+    /// Warnings for the user.
+    pub warnings: Vec<String>,
+}
+
+/// The input side.
+#[derive(Clone, Debug, Serialize)]
+pub struct InputSummary {
+    /// Path of the log.
+    pub path: String,
+    /// IMU topic.
+    pub imu_topic: String,
+    /// Position topic, if any.
+    pub fix_topic: Option<String>,
+    /// Velocity topic, if any.
+    pub velocity_topic: Option<String>,
+    /// Attitude topic, if any.
+    pub attitude_topic: Option<String>,
+    /// Axes of the input IMU messages (`FLU` for ROS).
+    pub sensor_axes: Axes,
+    /// The frame each input was taken to be in.
+    pub frames: BTreeMap<String, String>,
+    /// Span of the compensated IMU samples (s).
+    pub duration_s: f64,
+}
+
+/// Counts.
+#[derive(Clone, Debug, Serialize)]
+pub struct Counts {
+    /// IMU messages read.
+    pub imu_messages: u64,
+    /// IMU samples compensated.
+    pub imu_compensated: u64,
+    /// Rejected or flagged samples by `role:reason`.
+    pub rejected: BTreeMap<String, u64>,
+    /// Messages per topic.
+    pub channels: BTreeMap<String, u64>,
+    /// Timing events of the input (out of order, duplicates, gaps) by `topic:event`.
+    pub timing: BTreeMap<String, u64>,
+}
+
+/// The estimate in the input's axes.
+#[derive(Clone, Debug, Serialize)]
+pub struct Estimate {
+    /// Bias b (m/s²).
+    pub bias_mps2: [f64; 3],
+    /// 1-sigma of b (m/s²), null when not observable.
+    pub bias_sigma_mps2: [Option<f64>; 3],
+    /// Misalignment μ (rad).
+    pub misalignment_rad: [f64; 3],
+    /// 1-sigma of μ (rad), null when not observable.
+    pub misalignment_sigma_rad: [Option<f64>; 3],
+    /// Scale-factor errors, null when not estimated.
+    pub scale_factor_error: Option<[f64; 3]>,
+    /// Their 1-sigma.
+    pub scale_factor_error_sigma: Option<[Option<f64>; 3]>,
+    /// Observability.
+    pub observable: BTreeMap<String, [bool; 3]>,
+    /// States at a bound, e.g. `misalignment_z:upper`.
+    pub active_bounds: Vec<String>,
+}
+
+/// Residuals.
+#[derive(Clone, Debug, Serialize)]
+pub struct Residual {
+    /// RMS per axis (m/s²).
+    pub rms_mps2: [f64; 3],
+    /// Variance inflation applied to the 1-sigma for the residuals' time correlation
+    /// (batch means; 1 for white residuals).
+    pub sigma_inflation: f64,
+}
+
+/// One D term.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct TermSummary {
+    /// Smallest (mGal).
+    pub min: f64,
+    /// Largest (mGal).
+    pub max: f64,
+    /// RMS (mGal).
+    pub rms: f64,
+}
+
+const STATE_NAMES: [&str; STATES] = [
+    "bias_x", "bias_y", "bias_z", "misalignment_x", "misalignment_y", "misalignment_z",
+    "scale_factor_x", "scale_factor_y", "scale_factor_z",
+];
+
+/// `state:upper|lower` of the states at a bound, in the input's axes (FRD → FLU flips the
+/// sign of the y and z components of the bias and the misalignment).
+fn active_bounds(active: &[Option<bool>; STATES], axes: Axes) -> Vec<String> {
+    let flips = |i: usize| axes == Axes::Flu && i < 6 && i % 3 != 0;
+    active
+        .iter()
+        .enumerate()
+        .filter_map(|(i, a)| a.map(|upper| (i, upper != flips(i))))
+        .map(|(i, upper)| format!("{}:{}", STATE_NAMES[i], if upper { "upper" } else { "lower" }))
+        .collect()
+}
+
+/// `reason n, reason n` for an error message.
+pub fn rejection_text(rejected: &BTreeMap<String, u64>) -> String {
+    if rejected.is_empty() {
+        return "nothing was rejected".into();
+    }
+    rejected.iter().map(|(k, n)| format!("{k} {n}")).collect::<Vec<_>>().join(", ")
+}
+
+fn topic(r: &Option<RoleChoice>) -> Option<String> {
+    r.as_ref().map(|c| c.topic.clone())
+}
+
+fn triple(e: &AlignmentEstimate, k: usize, axes: Axes) -> ([f64; 3], [Option<f64>; 3]) {
+    let x = in_sensor_axes([e.x[3 * k], e.x[3 * k + 1], e.x[3 * k + 2]], axes);
+    let s = [e.sigma[3 * k], e.sigma[3 * k + 1], e.sigma[3 * k + 2]];
+    (x, s.map(|v| v.is_finite().then_some(v)))
+}
+
+impl Summary {
+    /// Solves the final bounded estimate and gathers everything.
+    pub fn build(
+        opts: &ReplayOptions,
+        info: &LogInfo,
+        roles: &Roles,
+        stats: &StreamStats,
+        engine: &Engine<'_>,
+    ) -> Result<Self> {
+        let r = &engine.result;
+        let mut warnings = roles.warnings.clone();
+        let inflation = r.correlation.inflation();
+        let (est, active) = match r.accumulator.solve_bounded(&opts.states, &opts.bounds) {
+            Ok(b) => (b.estimate.with_sigma_scaled(inflation.sqrt()), b.active),
+            Err(e) => {
+                warnings.push(format!("bounded solve failed ({e}); the unconstrained estimate is reported"));
+                (engine.estimate(), [None; STATES])
+            }
+        };
+        warnings.extend(physics_warnings(opts, engine, &est));
+        let axes = r.sensor_axes;
+        let (bias, bias_sigma) = triple(&est, 0, axes);
+        let (mis, mis_sigma) = triple(&est, 1, axes);
+        let with_scale = opts.states.scale_factor;
+        let (scale, scale_sigma) = triple(&est, 2, Axes::Frd);
+        let o = |k: usize| [est.observable[3 * k], est.observable[3 * k + 1], est.observable[3 * k + 2]];
+        let mut observable = BTreeMap::from([("bias".to_owned(), o(0)), ("misalignment".to_owned(), o(1))]);
+        if with_scale {
+            observable.insert("scale_factor".into(), o(2));
+        }
+        let active_bounds = active_bounds(&active, axes);
+        let terms = ["D1", "D2", "D"].iter().zip(&r.d_terms_mgal).map(|(k, s): (&&str, &TermStats)| {
+            (k.to_string(), TermSummary { min: s.min, max: s.max, rms: s.rms() })
+        });
+        Ok(Self {
+            accalign_version: env!("CARGO_PKG_VERSION").into(),
+            input: InputSummary {
+                path: opts.input.display().to_string(),
+                imu_topic: roles.imu.topic.clone(),
+                fix_topic: if opts.position.is_some() { None } else { topic(&roles.position) },
+                velocity_topic: topic(&roles.velocity),
+                attitude_topic: topic(&roles.attitude),
+                sensor_axes: axes,
+                frames: frames(opts, roles),
+                duration_s: r.span_ns.map_or(0.0, |(a, b)| (b - a) as f64 * 1e-9),
+            },
+            counts: Counts {
+                imu_messages: r.imu_messages,
+                imu_compensated: r.imu_compensated,
+                rejected: r.rejected.clone(),
+                channels: channel_counts(stats, info),
+                timing: timing_events(stats, info),
+            },
+            estimate: Estimate {
+                bias_mps2: bias,
+                bias_sigma_mps2: bias_sigma,
+                misalignment_rad: mis,
+                misalignment_sigma_rad: mis_sigma,
+                scale_factor_error: with_scale.then_some(scale),
+                scale_factor_error_sigma: with_scale.then_some(scale_sigma),
+                observable,
+                active_bounds,
+            },
+            residual: Residual { rms_mps2: est.residual_rms_mps2, sigma_inflation: inflation },
+            d_terms_mgal: terms.collect(),
+            warnings,
+        })
+    }
+
+    /// The readable table printed on stdout.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let i = &self.input;
+        let _ = writeln!(s, "accalign replay {}  ({:.1} s, {} of {} IMU samples compensated)", i.path, i.duration_s, self.counts.imu_compensated, self.counts.imu_messages);
+        let _ = writeln!(s, "  IMU       {} ({})", i.imu_topic, axes_name(i.sensor_axes));
+        for (role, t) in [("position", &i.fix_topic), ("velocity", &i.velocity_topic), ("attitude", &i.attitude_topic)] {
+            let _ = writeln!(s, "  {role:<9} {}", t.as_deref().unwrap_or("-"));
+        }
+        let e = &self.estimate;
+        let _ = writeln!(s, "\nestimate ({} axes)          x              y              z", axes_name(i.sensor_axes));
+        row(&mut s, "bias [mg]", &e.bias_mps2, &e.bias_sigma_mps2, 1e3 / 9.80665);
+        row(&mut s, "misalignment [deg]", &e.misalignment_rad, &e.misalignment_sigma_rad, 180.0 / std::f64::consts::PI);
+        if let (Some(x), Some(sg)) = (&e.scale_factor_error, &e.scale_factor_error_sigma) {
+            row(&mut s, "scale factor [ppm]", x, sg, 1e6);
+        }
+        let r = &self.residual.rms_mps2;
+        let _ = writeln!(s, "  {:<22}{:>14.1} {:>14.1} {:>14.1}", "residual rms [mGal]", r[0] / 1e-5, r[1] / 1e-5, r[2] / 1e-5);
+        if !e.active_bounds.is_empty() {
+            let _ = writeln!(s, "  at bounds: {}", e.active_bounds.join(", "));
+        }
+        let _ = writeln!(s, "\nD terms [mGal]        min            max            rms");
+        for (k, t) in &self.d_terms_mgal {
+            let _ = writeln!(s, "  {k:<12}{:>14.1} {:>14.1} {:>14.1}", t.min, t.max, t.rms);
+        }
+        if !self.counts.rejected.is_empty() {
+            let _ = writeln!(s, "\nrejected / flagged: {}", rejection_text(&self.counts.rejected));
+        }
+        for w in &self.warnings {
+            let _ = writeln!(s, "warning: {w}");
+        }
+        s
+    }
+}
+
+fn axes_name(a: Axes) -> &'static str {
+    match a {
+        Axes::Flu => "FLU",
+        Axes::Frd => "FRD",
+    }
+}
+
+fn row(s: &mut String, name: &str, x: &[f64; 3], sigma: &[Option<f64>; 3], unit: f64) {
+    let cell = |k: usize| match sigma[k] {
+        Some(sg) => format!("{:>7.4}±{:<6.4}", x[k] * unit, sg * unit),
+        None => format!("{:>7.4} (n/o) ", x[k] * unit),
+    };
+    let _ = writeln!(s, "  {name:<22}{} {} {}", cell(0), cell(1), cell(2));
+}
+
+fn channel_counts(stats: &StreamStats, info: &LogInfo) -> BTreeMap<String, u64> {
+    let topic = |id: &u16| info.channels.get(id).map(|c| c.topic.clone());
+    stats.channels.iter().filter_map(|(id, c)| Some((topic(id)?, c.messages))).collect()
+}
+
+fn timing_events(stats: &StreamStats, info: &LogInfo) -> BTreeMap<String, u64> {
+    let mut out = BTreeMap::new();
+    for (id, c) in &stats.channels {
+        let (Some(t), Some(ch)) = (&c.timing, info.channels.get(id)) else { continue };
+        for (event, n) in [("out_of_order", t.out_of_order), ("duplicate_stamps", t.duplicate_stamps), ("gaps", t.gaps)] {
+            if n > 0 {
+                out.insert(format!("{}:{event}", ch.topic), n);
+            }
+        }
+    }
+    out
+}
+
+fn frames(opts: &ReplayOptions, roles: &Roles) -> BTreeMap<String, String> {
+    let mut f = BTreeMap::new();
+    let chosen = [Some(&roles.imu), roles.position.as_ref(), roles.velocity.as_ref(), roles.attitude.as_ref()];
+    for c in chosen.into_iter().flatten() {
+        f.insert(c.role.name().to_owned(), c.kind.frame_note(c.role).to_owned());
+    }
+    if roles.attitude.is_none() {
+        let platform = match opts.platform {
+            super::Platform::Ned => "none: the IMU's own orientation, else a level platform aligned with NED",
+            super::Platform::Track => "none: the IMU's own orientation, else a level platform along the ground track",
+        };
+        f.insert("attitude".into(), platform.into());
+    }
+    f
+}
+
+fn physics_warnings(opts: &ReplayOptions, engine: &Engine<'_>, est: &AlignmentEstimate) -> Vec<String> {
+    let mut w = Vec::new();
+    if let Some(m) = scale_mismatch(&engine.result) {
+        if m.abs() > 0.02 {
+            w.push(format!(
+                "measured |f| differs from the expected specific force by {:+.1} %: wrong units or scale?",
+                100.0 * m
+            ));
+        }
+    }
+    if opts.states.misalignment && !est.observable[5] {
+        w.push("yaw misalignment (about the sensor z axis) is not observable: the log has no horizontal specific force (turns, accelerations); it is held at 0".into());
+    }
+    let tilt_blind = opts.states.misalignment && (!est.observable[3] || !est.observable[4]);
+    if tilt_blind {
+        w.push("tilt misalignment and horizontal bias cannot be separated: the attitude barely changes in this log".into());
+    }
+    w
+}

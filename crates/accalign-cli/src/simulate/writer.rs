@@ -1,0 +1,477 @@
+//! The simulated log as MCAP (zstd chunks, summary and indexes), and atomic file output.
+//!
+//! | format | topic | schema | content |
+//! | --- | --- | --- | --- |
+//! | `ros2` | [`IMU_TOPIC`] | `sensor_msgs/msg/Imu` (cdr) | specific force and angular rate in body **FLU** (REP-103); orientation unset (`orientation_covariance[0] = -1`); covariances = per-sample noise variances |
+//! | `ros2` | [`FIX_TOPIC`] | `sensor_msgs/msg/NavSatFix` (cdr) | latitude/longitude (deg), altitude above the WGS-84 ellipsoid (m), status FIX, diagonal ENU covariance |
+//! | `ros2` | [`VELOCITY_TOPIC`] | `geometry_msgs/msg/TwistStamped` (cdr) | velocity relative to the Earth, **ENU** (m/s); angular part zero |
+//! | `ros2` | [`ATTITUDE_TOPIC`] | `geometry_msgs/msg/QuaternionStamped` (cdr) | true attitude of the IMU body FLU in world ENU |
+//! | `json` | [`IMU_TOPIC`] | `accalign.Imu` (json) | as the ROS IMU, `axes = "FLU"`, no orientation |
+//! | `json` | [`NAV_TOPIC`] | `accalign.NavState` (json) | GNSS position and NED velocity (with noise), true `dv^n/dt` and true attitude `q_nb` (IMU body FRD → NED) |
+//!
+//! Every file also has a metadata record `accalign.simulate` (scenario name, seed, format,
+//! version, truth file) and the scenario text as an attachment. Message log time = publish time
+//! = header stamp. Output is deterministic: single-threaded zstd, no wall-clock times.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{Seek, Write};
+use std::path::{Path, PathBuf};
+
+use accalign_core::frames::{Body, Enu, Flu, Ned, Rotation, Vector, enu_to_ned, flu_to_frd};
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Attachment, Compression, WriteOptions};
+
+use crate::error::{Error, Result};
+use crate::msg::EncodeError;
+use crate::msg::json::{Axes, JsonImu, JsonMessage, JsonTime, NavState as JsonNavState, Ned3};
+use crate::msg::ros::{
+    Header, Imu, NavSatFix, NavSatStatus, Quaternion, QuaternionStamped, RosMessage, Time, Twist,
+    TwistStamped, Vector3,
+};
+use crate::schemas;
+
+use super::scenario::GnssNoise;
+use super::sensor::{GnssReading, ImuReading};
+use super::trajectory::TruthSample;
+
+/// IMU topic (both formats).
+pub const IMU_TOPIC: &str = "/imu/data";
+/// GNSS fix topic (`ros2`).
+pub const FIX_TOPIC: &str = "/gnss/fix";
+/// GNSS velocity topic (`ros2`).
+pub const VELOCITY_TOPIC: &str = "/gnss/velocity";
+/// Reference attitude topic (`ros2`).
+pub const ATTITUDE_TOPIC: &str = "/reference/attitude";
+/// Navigation-state topic (`json`).
+pub const NAV_TOPIC: &str = "/nav";
+/// `header.frame_id` of the IMU messages.
+pub const IMU_FRAME_ID: &str = "imu_link";
+/// `header.frame_id` of the NavSatFix messages (the antenna is at the IMU: no lever arm).
+pub const GNSS_FRAME_ID: &str = "gnss_antenna";
+/// `header.frame_id` of the ENU world frame (velocity, attitude).
+pub const WORLD_FRAME_ID: &str = "enu";
+/// Name of the metadata record.
+pub const METADATA_NAME: &str = "accalign.simulate";
+
+/// The message format of the log.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// ROS 2 messages (CDR, ros2msg schemas), profile `ros2`.
+    #[default]
+    Ros2,
+    /// The project's JSON schemas `accalign.Imu` and `accalign.NavState`.
+    Json,
+}
+
+impl Format {
+    /// `"ros2"` or `"json"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Ros2 => "ros2",
+            Format::Json => "json",
+        }
+    }
+}
+
+/// What the log's metadata record and attachment say about its origin.
+#[derive(Clone, Debug)]
+pub struct LogInfo<'a> {
+    /// Scenario name.
+    pub scenario_name: &'a str,
+    /// Scenario file name (the attachment's name).
+    pub scenario_file: &'a str,
+    /// Scenario text (attached verbatim).
+    pub scenario_text: &'a str,
+    /// Seed used.
+    pub seed: u64,
+    /// File name of the truth JSON beside the log.
+    pub truth_file: &'a str,
+    /// Stamp of the first sample (ns since the Unix epoch).
+    pub start_time_ns: u64,
+    /// Per-sample accelerometer noise σ (m/s²), for the IMU covariance.
+    pub accel_sigma_mps2: f64,
+    /// Per-sample gyroscope noise σ (rad/s), for the IMU covariance.
+    pub gyro_sigma_radps: f64,
+    /// GNSS noise, for the NavSatFix covariance.
+    pub gnss: GnssNoise,
+}
+
+#[derive(Clone, Copy, Debug, Default)]
+struct Channels {
+    imu: u16,
+    fix: u16,
+    velocity: u16,
+    attitude: u16,
+    nav: u16,
+}
+
+fn mcap_error(e: mcap::McapError) -> Error {
+    Error::cant_create(format!("writing MCAP: {e}"))
+}
+
+fn encode_error(e: EncodeError) -> Error {
+    Error::internal(format!("encoding a message: {e}"))
+}
+
+fn diag3(a: f64, b: f64, c: f64) -> [f64; 9] {
+    [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, c]
+}
+
+fn ros_vector<F: accalign_core::Frame>(v: &Vector<F>) -> Vector3 {
+    Vector3::from_core(v)
+}
+
+fn quaternion([w, x, y, z]: [f64; 4]) -> Quaternion {
+    Quaternion { x, y, z, w }
+}
+
+/// `C_flu^enu` of an IMU attitude `C_b^n`: body FLU in world ENU (REP-103).
+pub fn ros_orientation(c_bn: &Rotation<Body, Ned>) -> Rotation<Flu, Enu> {
+    flu_to_frd()
+        .and_then(c_bn)
+        .and_then(&enu_to_ned().inverse())
+}
+
+/// A streaming MCAP writer of simulated messages.
+pub struct LogWriter<W: Write + Seek> {
+    mcap: mcap::Writer<W>,
+    format: Format,
+    ch: Channels,
+    sequence: Vec<u32>,
+    imu: Imu,
+    json_imu: JsonImu,
+    fix_covariance: [f64; 9],
+    fix_covariance_type: u8,
+}
+
+impl<W: Write + Seek> LogWriter<W> {
+    /// Starts the file: header, schemas, channels, metadata and the scenario attachment.
+    pub fn new(w: W, format: Format, info: &LogInfo<'_>) -> Result<Self> {
+        let profile = if format == Format::Ros2 { "ros2" } else { "" };
+        let mut mcap = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .compression_threads(0)
+            .profile(profile)
+            .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
+            .create(w)
+            .map_err(mcap_error)?;
+        write_provenance(&mut mcap, format, info)?;
+        let ch = match format {
+            Format::Ros2 => ros_channels(&mut mcap)?,
+            Format::Json => json_channels(&mut mcap)?,
+        };
+        let (sa, sg) = (info.accel_sigma_mps2.powi(2), info.gyro_sigma_radps.powi(2));
+        let mut orientation_covariance = [0.0; 9];
+        orientation_covariance[0] = -1.0;
+        let imu = Imu {
+            header: Header {
+                stamp: Time::default(),
+                frame_id: IMU_FRAME_ID.to_owned(),
+            },
+            orientation_covariance,
+            angular_velocity_covariance: diag3(sg, sg, sg),
+            linear_acceleration_covariance: diag3(sa, sa, sa),
+            ..Imu::default()
+        };
+        let json_imu = JsonImu {
+            frame_id: IMU_FRAME_ID.to_owned(),
+            axes: Axes::Flu,
+            angular_velocity_covariance: Some(diag3(sg, sg, sg)),
+            linear_acceleration_covariance: Some(diag3(sa, sa, sa)),
+            ..JsonImu::default()
+        };
+        let (h2, v2) = (
+            info.gnss.horizontal_sigma_m.powi(2),
+            info.gnss.vertical_sigma_m.powi(2),
+        );
+        Ok(Self {
+            mcap,
+            format,
+            ch,
+            sequence: vec![0; 8],
+            imu,
+            json_imu,
+            fix_covariance: diag3(h2, h2, v2),
+            // DIAGONAL_KNOWN when there is noise, else UNKNOWN.
+            fix_covariance_type: if h2 + v2 > 0.0 { 2 } else { 0 },
+        })
+    }
+
+    fn put(&mut self, channel_id: u16, t_ns: u64, data: &[u8]) -> Result<()> {
+        let slot = usize::from(channel_id);
+        if slot >= self.sequence.len() {
+            self.sequence.resize(slot + 1, 0);
+        }
+        let sequence = self.sequence[slot];
+        self.sequence[slot] = sequence.wrapping_add(1);
+        let header = MessageHeader {
+            channel_id,
+            sequence,
+            log_time: t_ns,
+            publish_time: t_ns,
+        };
+        self.mcap
+            .write_to_known_channel(&header, data)
+            .map_err(mcap_error)
+    }
+
+    /// One IMU message at `t_ns` (ns since the epoch), vectors converted FRD → FLU.
+    pub fn imu(&mut self, t_ns: u64, r: &ImuReading) -> Result<()> {
+        let f = ros_vector(&r.specific_force_mps2.to_flu());
+        let w = ros_vector(&r.angular_rate_radps.to_flu());
+        let data = match self.format {
+            Format::Ros2 => {
+                self.imu.header.stamp = Time::from_ns(t_ns);
+                self.imu.linear_acceleration = f;
+                self.imu.angular_velocity = w;
+                self.imu.encode()
+            }
+            Format::Json => {
+                self.json_imu.timestamp = Some(JsonTime::from_ns(t_ns));
+                self.json_imu.linear_acceleration = f;
+                self.json_imu.angular_velocity = w;
+                self.json_imu.encode()
+            }
+        }
+        .map_err(encode_error)?;
+        self.put(self.ch.imu, t_ns, &data)
+    }
+
+    /// The reference attitude (body FLU in ENU) at `t_ns`; nothing in the `json` format, whose
+    /// attitude rides in the NavState messages.
+    pub fn attitude(&mut self, t_ns: u64, c_bn: &Rotation<Body, Ned>) -> Result<()> {
+        if self.format == Format::Json {
+            return Ok(());
+        }
+        let msg = QuaternionStamped {
+            header: Header {
+                stamp: Time::from_ns(t_ns),
+                frame_id: WORLD_FRAME_ID.to_owned(),
+            },
+            quaternion: quaternion(ros_orientation(c_bn).quaternion_wxyz()),
+        };
+        let data = msg.encode().map_err(encode_error)?;
+        self.put(self.ch.attitude, t_ns, &data)
+    }
+
+    /// One GNSS epoch at `t_ns`: NavSatFix + TwistStamped (`ros2`) or one NavState (`json`,
+    /// with the true `dv^n/dt` and attitude of `truth`).
+    pub fn gnss(&mut self, t_ns: u64, g: &GnssReading, truth: &TruthSample) -> Result<()> {
+        match self.format {
+            Format::Ros2 => self.ros_gnss(t_ns, g),
+            Format::Json => self.json_nav(t_ns, g, truth),
+        }
+    }
+
+    fn ros_gnss(&mut self, t_ns: u64, g: &GnssReading) -> Result<()> {
+        let stamp = Time::from_ns(t_ns);
+        let fix = NavSatFix {
+            header: Header {
+                stamp,
+                frame_id: GNSS_FRAME_ID.to_owned(),
+            },
+            status: NavSatStatus {
+                status: 0,
+                service: 1,
+            },
+            latitude: g.lat_rad.to_degrees(),
+            longitude: g.lon_rad.to_degrees(),
+            altitude: g.h_m,
+            position_covariance: self.fix_covariance,
+            position_covariance_type: self.fix_covariance_type,
+        };
+        let data = fix.encode().map_err(encode_error)?;
+        self.put(self.ch.fix, t_ns, &data)?;
+        let twist = TwistStamped {
+            header: Header {
+                stamp,
+                frame_id: WORLD_FRAME_ID.to_owned(),
+            },
+            twist: Twist {
+                linear: ros_vector(&g.v_ned_mps.to_enu()),
+                angular: Vector3::default(),
+            },
+        };
+        let data = twist.encode().map_err(encode_error)?;
+        self.put(self.ch.velocity, t_ns, &data)
+    }
+
+    fn json_nav(&mut self, t_ns: u64, g: &GnssReading, truth: &TruthSample) -> Result<()> {
+        let ned = |v: &Vector<Ned>| Ned3 {
+            north: v.north(),
+            east: v.east(),
+            down: v.down(),
+        };
+        let msg = JsonNavState {
+            timestamp: Some(JsonTime::from_ns(t_ns)),
+            frame_id: IMU_FRAME_ID.to_owned(),
+            latitude: g.lat_rad.to_degrees(),
+            longitude: g.lon_rad.to_degrees(),
+            height: g.h_m,
+            velocity_ned: Some(ned(&g.v_ned_mps)),
+            acceleration_ned: Some(ned(&truth.nav.a_ned_mps2)),
+            attitude: Some(quaternion(truth.c_bn.quaternion_wxyz())),
+        };
+        let data = msg.encode().map_err(encode_error)?;
+        self.put(self.ch.nav, t_ns, &data)
+    }
+
+    /// Writes the summary and footer and hands back the sink.
+    pub fn finish(mut self) -> Result<W> {
+        self.mcap.finish().map_err(mcap_error)?;
+        Ok(self.mcap.into_inner())
+    }
+}
+
+fn write_provenance<W: Write + Seek>(
+    mcap: &mut mcap::Writer<W>,
+    format: Format,
+    info: &LogInfo<'_>,
+) -> Result<()> {
+    let metadata = BTreeMap::from([
+        (
+            "accalign_version".to_owned(),
+            env!("CARGO_PKG_VERSION").to_owned(),
+        ),
+        ("format".to_owned(), format.name().to_owned()),
+        ("scenario".to_owned(), info.scenario_name.to_owned()),
+        ("scenario_file".to_owned(), info.scenario_file.to_owned()),
+        ("seed".to_owned(), info.seed.to_string()),
+        ("truth_file".to_owned(), info.truth_file.to_owned()),
+    ]);
+    mcap.write_metadata(&Metadata {
+        name: METADATA_NAME.to_owned(),
+        metadata,
+    })
+    .map_err(mcap_error)?;
+    mcap.attach(&Attachment {
+        log_time: info.start_time_ns,
+        create_time: info.start_time_ns,
+        name: info.scenario_file.to_owned(),
+        media_type: "application/toml".to_owned(),
+        data: Cow::Borrowed(info.scenario_text.as_bytes()),
+    })
+    .map_err(mcap_error)
+}
+
+fn ros_channel<M: RosMessage, W: Write + Seek>(
+    mcap: &mut mcap::Writer<W>,
+    topic: &str,
+) -> Result<u16> {
+    let schema = mcap
+        .add_schema(M::TYPE_NAME, "ros2msg", M::SCHEMA_TEXT.as_bytes())
+        .map_err(mcap_error)?;
+    let meta = BTreeMap::from([("offered_qos_profiles".to_owned(), String::new())]);
+    mcap.add_channel(schema, topic, "cdr", &meta)
+        .map_err(mcap_error)
+}
+
+fn ros_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>) -> Result<Channels> {
+    Ok(Channels {
+        imu: ros_channel::<Imu, W>(mcap, IMU_TOPIC)?,
+        fix: ros_channel::<NavSatFix, W>(mcap, FIX_TOPIC)?,
+        velocity: ros_channel::<TwistStamped, W>(mcap, VELOCITY_TOPIC)?,
+        attitude: ros_channel::<QuaternionStamped, W>(mcap, ATTITUDE_TOPIC)?,
+        nav: 0,
+    })
+}
+
+fn json_channel<M: JsonMessage, W: Write + Seek>(
+    mcap: &mut mcap::Writer<W>,
+    topic: &str,
+) -> Result<u16> {
+    let doc = M::SCHEMA;
+    let schema = mcap
+        .add_schema(doc.name, schemas::SCHEMA_ENCODING, doc.text.as_bytes())
+        .map_err(mcap_error)?;
+    mcap.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &BTreeMap::new())
+        .map_err(mcap_error)
+}
+
+fn json_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>) -> Result<Channels> {
+    Ok(Channels {
+        imu: json_channel::<JsonImu, W>(mcap, IMU_TOPIC)?,
+        nav: json_channel::<JsonNavState, W>(mcap, NAV_TOPIC)?,
+        ..Channels::default()
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Atomic output
+// ---------------------------------------------------------------------------------------------
+
+/// A file written to a temporary name in its target's folder and renamed over the target only
+/// by [`AtomicOutput::commit`]; dropped uncommitted, the temporary file is removed.
+pub struct AtomicOutput {
+    temp: tempfile::NamedTempFile,
+    target: PathBuf,
+}
+
+impl AtomicOutput {
+    /// Fails with exit 73 if `target` exists and `force` is false, or if no temporary file can
+    /// be created beside it.
+    pub fn create(target: &Path, force: bool) -> Result<Self> {
+        if !force && target.exists() {
+            return Err(Error::cant_create(format!(
+                "{}: exists (use --force to overwrite)",
+                target.display()
+            )));
+        }
+        let dir = match target.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let name = target
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let prefix = format!(".{name}.");
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(&prefix).suffix(".tmp");
+        // tempfile creates 0600 files; an output log is an ordinary, readable file.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            builder.permissions(std::fs::Permissions::from_mode(0o644));
+        }
+        let temp = builder.tempfile_in(dir).map_err(|e| {
+            Error::cant_create(format!(
+                "{}: cannot create a temporary file in {}: {e}",
+                target.display(),
+                dir.display()
+            ))
+        })?;
+        Ok(Self {
+            temp,
+            target: target.to_owned(),
+        })
+    }
+
+    /// The temporary file, to write into.
+    pub fn file(&self) -> &File {
+        self.temp.as_file()
+    }
+
+    /// The final path.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Flushes to disk and renames over the target (replacing it only when `force`).
+    pub fn commit(self, force: bool) -> Result<()> {
+        let fail = |e: &dyn std::fmt::Display| {
+            Error::cant_create(format!("{}: {e}", self.target.display()))
+        };
+        self.temp.as_file().sync_all().map_err(|e| fail(&e))?;
+        let target = self.target.clone();
+        let done = if force {
+            self.temp.persist(&target)
+        } else {
+            self.temp.persist_noclobber(&target)
+        };
+        done.map(|_| ())
+            .map_err(|e| Error::cant_create(format!("{}: {}", target.display(), e.error)))
+    }
+}

@@ -1,0 +1,191 @@
+//! Shared helpers: paths of the real data, tiny MCAP fixtures, the binary under test.
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+use accalign_cli::msg::json::{JsonImu, JsonMessage};
+use accalign_cli::msg::ros::{Header, Imu, NavSatFix, NavSatStatus, RosMessage, Time, Vector3};
+use mcap::records::MessageHeader;
+
+/// A file of the shared data set (read in place, never copied).
+pub fn shared_data(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data")
+        .join(rel)
+}
+
+/// The real Jackal robot log (BSD-3-Clause, see shared/data/README.md).
+pub fn jackal() -> PathBuf {
+    shared_data("real/ros2-jackal/jackal_imu_odom.mcap")
+}
+
+/// The rosbags-rs conformance bag (94 topics, Apache-2.0).
+pub fn conformance_bag() -> PathBuf {
+    shared_data("conformance/rosbags-rs/test_bag_mcap.mcap")
+}
+
+/// The `accalign` binary, with progress bars off.
+pub fn accalign() -> assert_cmd::Command {
+    let mut cmd =
+        assert_cmd::Command::cargo_bin("accalign").unwrap_or_else(|e| panic!("binary: {e}"));
+    cmd.arg("--no-progress");
+    cmd
+}
+
+/// One channel of a fixture.
+#[derive(Clone)]
+pub struct Channel {
+    pub topic: &'static str,
+    pub schema: &'static str,
+    pub schema_encoding: &'static str,
+    pub schema_text: &'static str,
+    pub message_encoding: &'static str,
+}
+
+impl Channel {
+    pub fn imu(topic: &'static str) -> Self {
+        Self {
+            topic,
+            schema: Imu::TYPE_NAME,
+            schema_encoding: "ros2msg",
+            schema_text: Imu::SCHEMA_TEXT,
+            message_encoding: "cdr",
+        }
+    }
+    pub fn fix(topic: &'static str) -> Self {
+        Self {
+            topic,
+            schema: NavSatFix::TYPE_NAME,
+            schema_encoding: "ros2msg",
+            schema_text: NavSatFix::SCHEMA_TEXT,
+            message_encoding: "cdr",
+        }
+    }
+    pub fn json_imu(topic: &'static str) -> Self {
+        Self {
+            topic,
+            schema: JsonImu::SCHEMA.name,
+            schema_encoding: "jsonschema",
+            schema_text: JsonImu::SCHEMA.text,
+            message_encoding: "json",
+        }
+    }
+}
+
+/// Writes `messages` (channel index, log time ns, payload) to `path` with `options`.
+pub fn write_mcap(
+    path: &Path,
+    options: mcap::WriteOptions,
+    channels: &[Channel],
+    messages: &[(usize, u64, Vec<u8>)],
+) {
+    let file =
+        BufWriter::new(File::create(path).unwrap_or_else(|e| panic!("create {path:?}: {e}")));
+    let mut w = options
+        .create(file)
+        .unwrap_or_else(|e| panic!("writer: {e}"));
+    let meta = BTreeMap::from([("offered_qos_profiles".to_string(), String::new())]);
+    let ids: Vec<u16> = channels
+        .iter()
+        .map(|c| {
+            let schema = w
+                .add_schema(c.schema, c.schema_encoding, c.schema_text.as_bytes())
+                .unwrap_or_else(|e| panic!("{e}"));
+            w.add_channel(schema, c.topic, c.message_encoding, &meta)
+                .unwrap_or_else(|e| panic!("{e}"))
+        })
+        .collect();
+    for (seq, (ch, t, data)) in messages.iter().enumerate() {
+        let header = MessageHeader {
+            channel_id: ids[*ch],
+            sequence: seq as u32,
+            log_time: *t,
+            publish_time: *t,
+        };
+        w.write_to_known_channel(&header, data)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    w.finish().unwrap_or_else(|e| panic!("finish: {e}"));
+}
+
+/// Default (zstd chunks, summary) writer options with the ros2 profile.
+pub fn indexed_options() -> mcap::WriteOptions {
+    mcap::WriteOptions::new().profile("ros2")
+}
+
+/// A writer that leaves no summary section (as a crashed or streaming recorder does).
+pub fn no_summary_options() -> mcap::WriteOptions {
+    mcap::WriteOptions::new()
+        .profile("ros2")
+        .emit_summary_records(false)
+        .emit_summary_offsets(false)
+        .emit_statistics(false)
+        .emit_chunk_indexes(false)
+        .emit_attachment_indexes(false)
+        .emit_metadata_indexes(false)
+}
+
+/// A CDR `sensor_msgs/msg/Imu` with stamp `t_ns`, specific force and rate in body FLU.
+pub fn imu_cdr(t_ns: u64, f_flu: [f64; 3], w_flu: [f64; 3]) -> Vec<u8> {
+    let v = |a: [f64; 3]| Vector3 {
+        x: a[0],
+        y: a[1],
+        z: a[2],
+    };
+    let mut orientation_covariance = [0.0; 9];
+    orientation_covariance[0] = -1.0;
+    let m = Imu {
+        header: Header {
+            stamp: Time::from_ns(t_ns),
+            frame_id: "imu_link".into(),
+        },
+        orientation_covariance,
+        angular_velocity: v(w_flu),
+        linear_acceleration: v(f_flu),
+        ..Imu::default()
+    };
+    m.encode().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A CDR `sensor_msgs/msg/NavSatFix` at `t_ns`.
+pub fn fix_cdr(t_ns: u64, lat_deg: f64, lon_deg: f64, h_m: f64, status: i8) -> Vec<u8> {
+    let m = NavSatFix {
+        header: Header {
+            stamp: Time::from_ns(t_ns),
+            frame_id: "gps".into(),
+        },
+        status: NavSatStatus { status, service: 1 },
+        latitude: lat_deg,
+        longitude: lon_deg,
+        altitude: h_m,
+        ..NavSatFix::default()
+    };
+    m.encode().unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Deterministic pseudo-noise in [-1, 1].
+pub fn noise(i: u64) -> f64 {
+    let x = (i
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407)
+        >> 11) as f64;
+    2.0 * (x / (1u64 << 53) as f64) - 1.0
+}
+
+/// `n` IMU messages at 100 Hz from `t0_ns`, at rest, level, reading `g` on the up axis.
+pub fn resting_imu(channel: usize, t0_ns: u64, n: u64, g: f64) -> Vec<(usize, u64, Vec<u8>)> {
+    (0..n)
+        .map(|i| {
+            let t = t0_ns + i * 10_000_000;
+            let f = [
+                0.01 * noise(3 * i),
+                0.01 * noise(3 * i + 1),
+                g + 0.01 * noise(3 * i + 2),
+            ];
+            (channel, t, imu_cdr(t, f, [0.001 * noise(7 * i), 0.0, 0.0]))
+        })
+        .collect()
+}

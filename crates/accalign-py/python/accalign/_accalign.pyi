@@ -1,0 +1,198 @@
+"""Type stubs of the private native module ``accalign._accalign`` (crates/accalign-py/src).
+
+Use the public package ``accalign`` instead: it checks and broadcasts the arguments for these
+functions. Every vectorised function takes ``columns``, a sequence of float64 arrays of shape
+``(N, w)`` — one per argument, in the order given ("Columns"), any strides (broadcast views
+welcome) — and returns an ``(N, O)`` float64 array, releasing the GIL while it loops. Units: SI and radians; vectors are
+NED (navigation) or FRD (body) as stated. Errors of the core (and rejected inputs) raise
+``ValueError`` naming the argument and the sample (``"sample 3: g_mps2 = 0 is invalid: ..."``);
+``columns`` of the wrong widths or lengths raise ``ValueError``, of the wrong dtype
+``TypeError``.
+"""
+
+from typing import Final, List, Optional, Sequence, Tuple, final
+
+import numpy as np
+import numpy.typing as npt
+
+_F64 = npt.NDArray[np.float64]
+#: One ``(N, w)`` float64 array per argument (any strides), in the documented order.
+_Cols = Sequence[_F64]
+
+__all__ = [
+    "AlignmentEstimator",
+    "Compensator",
+    "allocate",
+    "d_terms",
+    "eotvos",
+    "gamma",
+    "gamma_great_circle",
+    "gamma_second_order",
+    "gravity_vector",
+    "max_tilt",
+    "ned_to_paper",
+    "normal_gravity",
+    "orientation_function",
+    "paper_to_ned",
+    "radii",
+    "sensitivities",
+    "sigma_triad",
+    "specific_force",
+    "theta",
+    "tilt",
+    "two_position",
+    "two_position_sigma",
+    "worst_case_sensitivities",
+    "__version__",
+    "PARAMETERS",
+    "COMPENSATED_FIELDS",
+    "ROTATION_TOL",
+]
+
+__version__: Final[str]
+#: Navigation parameters of theory §8, in the core's order.
+PARAMETERS: Final[List[str]]
+#: ``(key, width)`` of the values of one compensated row, in order (27 values).
+COMPENSATED_FIELDS: Final[List[Tuple[str, int]]]
+#: Tolerance of the attitude checks: ``max|CᵀC − I|`` and ``| |q| − 1 |``.
+ROTATION_TOL: Final[float]
+
+def normal_gravity(columns: _Cols, model: str, ellipsoid: str) -> _F64:
+    """Columns ``lat`` (rad), ``h`` (m) → γ (m/s²). ``model``: "closed_form" | "paper_eq8" |
+    "paper_eq9"; ``ellipsoid``: "WGS84" | "GRS80"."""
+
+def gravity_vector(columns: _Cols, model: str, ellipsoid: str) -> _F64:
+    """Columns ``lat``, ``h``, ``zeta``, ``eta`` (rad) → ``g^n`` (m/s², NED), 3 columns."""
+
+def radii(columns: _Cols, ellipsoid: str) -> _F64:
+    """Column ``lat`` (rad) → ``M``, ``N`` (m)."""
+
+def paper_to_ned(columns: _Cols) -> _F64:
+    """Columns ``V`` (m/s), ``k`` (rad), ``hdot`` (m/s), ``Vdot`` (m/s²), ``kdot`` (rad/s),
+    ``hddot`` (m/s²) → ``v_ned`` (m/s), ``a_ned`` (m/s²), 6 columns."""
+
+def ned_to_paper(columns: _Cols) -> _F64:
+    """Columns ``v_ned`` (3), ``a_ned`` (3) → ``V, k, hdot, Vdot, kdot, hddot``."""
+
+def d_terms(columns: _Cols, model: str, ellipsoid: str) -> _F64:
+    """Columns ``lat``, ``h``, ``v_ned`` (3), ``a_ned`` (3) → ``D1, D2, D`` (m/s²).
+    ``model``: "exact" | "harlan" | "paper_spherical" | "paper_geocentric"."""
+
+def eotvos(columns: _Cols, model: str, ellipsoid: str) -> _F64:
+    """Columns ``lat``, ``h``, ``v_ned`` (3), ``radius`` (m, "classic" only) → E (m/s²).
+    ``model``: "exact" | "harlan" | "classic"."""
+
+def specific_force(columns: _Cols, gravity_model: str, d_model: str, ellipsoid: str) -> _F64:
+    """Columns ``lat``, ``h``, ``v_ned`` (3), ``a_ned`` (3), ``zeta``, ``eta`` → ``f^n``
+    (m/s², NED), 3 columns."""
+
+def sensitivities(columns: _Cols, term: str, height_term: str, ellipsoid: str) -> _F64:
+    """Columns ``lat``, ``h``, ``V``, ``k``, ``hdot``, ``Vdot``, ``kdot``, ``hddot`` → 8
+    columns ∂D/∂p in ``PARAMETERS`` order. ``term``: "D" | "height" | "D_total" |
+    "D_paper_spherical" | "D1" | "D2"; ``height_term``: "eq8" | "linear"."""
+
+def worst_case_sensitivities(
+    columns: _Cols,
+    course: Tuple[float, float, int],
+    lat: Tuple[float, float, int],
+    term: str,
+    height_term: str,
+    ellipsoid: str,
+) -> _F64:
+    """Columns ``h``, ``V``, ``hdot``, ``Vdot``, ``kdot``, ``hddot`` → 8 columns max |∂D/∂p|
+    over the ``(min, max, steps)`` grids of ``course`` and ``lat`` (rad)."""
+
+def allocate(columns: _Cols, rule: str) -> _F64:
+    """Columns ``delta`` (m/s²), 8 sensitivities, 8 weights → 8 allowed errors (NaN where
+    unconstrained) and ``n_constrained``. ``rule``: "single" | "equal_worst_case" |
+    "equal_rss" | "weighted_linear" | "weighted_rss"."""
+
+def sigma_triad(columns: _Cols, model: str) -> _F64:
+    """Columns ``sigma_sa`` (rad), ``sigma_a0`` (g), ``sigma_a1``, ``direction`` (3, body) → σ
+    (rad). ``model``: "physical_total_angle" | "physical_per_component" | "paper_p1" |
+    "paper_p2" | "paper_p3"."""
+
+def orientation_function(columns: _Cols) -> _F64:
+    """Columns ``direction`` (3, body) → F(γ)."""
+
+def theta(columns: _Cols, method: str) -> _F64:
+    """Columns ``f`` (3, NED), ``g`` (3, NED) → θ (rad). ``method``: "exact" | "small" |
+    "small_over_g" | "legacy_eq1" (NaN where arccos is undefined)."""
+
+def tilt(columns: _Cols) -> _F64:
+    """Columns ``f`` (3, NED) → north, east, angle (rad)."""
+
+def gamma(columns: _Cols) -> _F64:
+    """Columns ``eps`` (rad), ``f`` (3, NED) → Γ (m/s²)."""
+
+def gamma_great_circle(columns: _Cols) -> _F64:
+    """Columns ``eps`` (rad), ``V`` (m/s), ``lat`` (rad), ``omega`` (rad/s) → Γ (m/s²)."""
+
+def gamma_second_order(columns: _Cols) -> _F64:
+    """Columns ``eps`` (rad), ``g`` (m/s²) → g ε²/2 (m/s²)."""
+
+def max_tilt(columns: _Cols) -> _F64:
+    """Columns ``gamma_allowed`` (m/s²), ``f_h`` (m/s²) → ε (rad)."""
+
+def two_position(columns: _Cols) -> _F64:
+    """Columns ``x1``, ``x2``, ``g`` (m/s²) → ``a0`` (m/s²), ``a1``."""
+
+def two_position_sigma(columns: _Cols) -> _F64:
+    """Columns ``sigma_x``, ``g`` (m/s²) → ``σ_a0`` (m/s²), ``σ_a1``."""
+
+@final
+class Compensator:
+    """The core's streaming compensator (theory §9 conclusion 4)."""
+
+    def __new__(
+        cls, ellipsoid: str, zeta: float, eta: float, gravity_model: str, d_model: str
+    ) -> "Compensator": ...
+    @property
+    def ellipsoid(self) -> str: ...
+    @property
+    def zeta(self) -> float: ...
+    @property
+    def eta(self) -> float: ...
+    @property
+    def gravity_model(self) -> str: ...
+    @property
+    def d_model(self) -> str: ...
+    def compensate_one(
+        self,
+        attitude: List[float],
+        lat: float,
+        h: float,
+        v_ned: List[float],
+        a_ned: List[float],
+        f: List[float],
+    ) -> List[float]:
+        """One sample: ``attitude`` 9 row-major ``C_b^n`` values or a quaternion
+        ``(x, y, z, w)``; ``lat`` (rad), ``h`` (m), ``v_ned`` (m/s), ``a_ned`` (m/s²), ``f``
+        (m/s², body) → the 27 values of ``COMPENSATED_FIELDS``."""
+    def compensate_many(self, columns: _Cols, attitude: str) -> _F64:
+        """Columns attitude (9 for "dcm", 4 for "quat"), ``lat``, ``h``, ``v_ned`` (3),
+        ``a_ned`` (3), ``f`` (3) → (N, 27)."""
+    def expected_reading_many(self, columns: _Cols, attitude: str) -> _F64:
+        """Columns attitude (9 or 4), ``lat``, ``h``, ``v_ned`` (3), ``a_ned`` (3) →
+        ``C_n^b (D^n − g^n)`` (m/s², body), (N, 3)."""
+
+@final
+class AlignmentEstimator:
+    """The core's alignment accumulator (theory §9, contract §3, §5)."""
+
+    def __new__(cls, bias: bool, misalignment: bool, scale_factor: bool) -> "AlignmentEstimator": ...
+    @property
+    def count(self) -> int: ...
+    @property
+    def selection(self) -> Tuple[bool, bool, bool]: ...
+    def push(self, columns: _Cols) -> int:
+        """Columns ``y`` (3) = f_meas − f_true, ``f_true`` (3), m/s², body → samples added."""
+    def merge(self, other: "AlignmentEstimator") -> None: ...
+    def reset(self) -> None: ...
+    def estimate(
+        self, bounds: Optional[Tuple[float, float, float]] = None
+    ) -> Tuple[
+        List[float], List[float], List[bool], List[float], int, List[Optional[bool]]
+    ]:
+        """``(x, sigma, observable, residual_rms_mps2, count, active)``; 9 states ordered
+        b (m/s²), μ (rad), s; ``bounds`` = (max |b|, max |μ|, max |s|)."""

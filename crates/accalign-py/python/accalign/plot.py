@@ -1,0 +1,193 @@
+"""Plots of a replay result (needs the ``accalign[plot]`` extra: matplotlib).
+
+:func:`plot_replay` draws a **replay result** — the dict of NumPy arrays that
+``accalign.replay(path, ...)`` will return — into a PNG file. The layout (all arrays
+float64, SI units, times in seconds from any epoch):
+
+====================================  ================  ==========================================
+key                                   shape             content
+====================================  ================  ==========================================
+``"t"``                               (N,)              sample times (s), increasing
+``"d_terms"``                         mapping           ``{"D1": (N,), "D2": (N,), "D": (N,)}``
+                                                        the paper's D terms (m/s²; a
+                                                        :class:`accalign.DTerms` works too)
+``"vertical_compensated_mps2"``       (N,)              compensated vertical channel: the
+                                                        up component of the compensated
+                                                        specific force (m/s²), ≈ γ
+``"normal_gravity_mps2"`` (optional)  (N,)              γ at the point (m/s²); when given, the
+                                                        vertical panel shows the residual
+                                                        ``vertical − γ`` in mGal
+``"theta_rad"``                       (N,)              apparent-vertical angle θ (rad) of the
+                                                        raw specific force
+``"theta_comp_rad"`` (optional)       (N,)              the same after compensation (rad)
+``"alignment"`` (optional)            mapping           running misalignment estimate:
+                                                        ``"t"`` (M,) s (default: ``t``, M = N),
+                                                        ``"misalignment_rad"`` (M, 3),
+                                                        ``"misalignment_sigma_rad"`` (M, 3)
+                                                        1-sigma (NaN where unobservable)
+====================================  ================  ==========================================
+
+The keys ``d_terms``, ``theta_rad``, ``theta_comp_rad`` and ``normal_gravity_mps2`` are
+those of :meth:`accalign.Compensator.compensate` (``d1_mps2`` … there), so a result can be
+assembled from a compensation run with :func:`replay_result_from_compensated`.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, Mapping, Optional, Union
+
+import numpy as np
+
+__all__ = ["plot_replay", "replay_result_from_compensated"]
+
+MGAL = 1e-5
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def _require_matplotlib() -> Any:
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError(
+            "accalign.plot needs matplotlib: pip install 'accalign[plot]'"
+        ) from e
+    return Figure, FigureCanvasAgg
+
+
+def _series(name: str, value: Any, n: Optional[int], width: Optional[int] = None) -> np.ndarray:
+    a = np.asarray(value, dtype=np.float64)
+    want = (n,) if width is None else (n, width)
+    if a.ndim != len(want) or (n is not None and a.shape[0] != n) or (
+        width is not None and a.shape[1] != width
+    ):
+        shape = "(N,)" if width is None else f"(N, {width})"
+        raise ValueError(f"result[{name!r}] must have shape {shape} with N = {n}, got {a.shape}")
+    return a
+
+
+def replay_result_from_compensated(t: Any, compensated: Mapping[str, Any], c_bn: Any = None) -> Dict[str, Any]:
+    """A replay result (module doc) from the times ``t`` (N,) (s) and the dict of
+    :meth:`accalign.Compensator.compensate` for N samples. The compensated vertical channel is
+    the up component of ``C_b^n f_comp`` when the attitudes ``c_bn`` ((N, 3, 3) ``C_b^n``) are
+    given, else minus the body-down component of ``f_comp`` (a level triad)."""
+    f_comp = np.asarray(compensated["f_comp_mps2"], dtype=np.float64)
+    if c_bn is not None:
+        up = -np.einsum("...j,...j->...", np.asarray(c_bn, dtype=np.float64)[..., 2, :], f_comp)
+    else:
+        up = -f_comp[..., 2]
+    return {
+        "t": np.asarray(t, dtype=np.float64),
+        "d_terms": {
+            "D1": compensated["d1_mps2"],
+            "D2": compensated["d2_mps2"],
+            "D": compensated["d_mps2"],
+        },
+        "vertical_compensated_mps2": up,
+        "normal_gravity_mps2": compensated["normal_gravity_mps2"],
+        "theta_rad": compensated["theta_rad"],
+        "theta_comp_rad": compensated["theta_comp_rad"],
+    }
+
+
+def plot_replay(
+    result: Mapping[str, Any],
+    path: PathLike,
+    *,
+    title: Optional[str] = None,
+    dpi: int = 100,
+) -> str:
+    """Draws a replay result (layout in the module doc) into the PNG file ``path``.
+
+    Panels, over time: the D terms D1, D2, D (mGal); the compensated vertical channel (its
+    residual against γ in mGal when ``normal_gravity_mps2`` is given, else m/s²); the
+    apparent-vertical angle θ (mrad, raw and compensated); and, if ``alignment`` is given,
+    the misalignment estimate per axis (mrad) with its 1-sigma band.
+
+    Returns
+    -------
+    str
+        ``path`` as a string.
+
+    Raises
+    ------
+    KeyError
+        A required key is missing.
+    ValueError
+        An array has the wrong shape.
+    ImportError
+        matplotlib is not installed.
+    """
+    Figure, FigureCanvasAgg = _require_matplotlib()
+    for key in ("t", "d_terms", "vertical_compensated_mps2", "theta_rad"):
+        if key not in result:
+            raise KeyError(f"replay result has no {key!r} (see accalign.plot for the layout)")
+    t = np.asarray(result["t"], dtype=np.float64)
+    if t.ndim != 1 or t.size == 0:
+        raise ValueError(f"result['t'] must have shape (N,) with N >= 1, got {t.shape}")
+    n = t.shape[0]
+    d = result["d_terms"]
+    d = d._asdict() if hasattr(d, "_asdict") else d
+    d_series = {k: _series(f"d_terms.{k}", d[k], n) for k in ("D1", "D2", "D")}
+    vertical = _series("vertical_compensated_mps2", result["vertical_compensated_mps2"], n)
+    theta = _series("theta_rad", result["theta_rad"], n)
+    alignment = result.get("alignment")
+
+    rows = 4 if alignment is not None else 3
+    fig = Figure(figsize=(9.0, 2.4 * rows), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(rows, 1, sharex=True)
+    if title:
+        fig.suptitle(title)
+
+    ax = axes[0]
+    for k, style in (("D1", "-"), ("D2", "--"), ("D", "-")):
+        ax.plot(t, d_series[k] / MGAL, style, label=k, linewidth=1.0)
+    ax.set_ylabel("D terms (mGal)")
+    ax.legend(loc="upper right", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+    ax = axes[1]
+    if "normal_gravity_mps2" in result:
+        gamma = _series("normal_gravity_mps2", result["normal_gravity_mps2"], n)
+        ax.plot(t, (vertical - gamma) / MGAL, linewidth=1.0, color="C3")
+        ax.set_ylabel("vertical − γ (mGal)")
+    else:
+        ax.plot(t, vertical, linewidth=1.0, color="C3")
+        ax.set_ylabel("vertical (m/s²)")
+    ax.set_title("compensated vertical channel", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+    ax = axes[2]
+    ax.plot(t, theta * 1e3, linewidth=1.0, label="raw")
+    if "theta_comp_rad" in result:
+        ax.plot(t, _series("theta_comp_rad", result["theta_comp_rad"], n) * 1e3, linewidth=1.0, label="compensated")
+        ax.legend(loc="upper right", fontsize="small")
+    ax.set_ylabel("θ (mrad)")
+    ax.set_title("apparent-vertical angle", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+    if alignment is not None:
+        ta = np.asarray(alignment.get("t", t), dtype=np.float64)
+        m = ta.shape[0] if ta.ndim == 1 else None
+        if m is None:
+            raise ValueError(f"result['alignment']['t'] must have shape (M,), got {ta.shape}")
+        mu = _series("alignment.misalignment_rad", alignment["misalignment_rad"], m, 3)
+        sig = _series("alignment.misalignment_sigma_rad", alignment["misalignment_sigma_rad"], m, 3)
+        ax = axes[3]
+        for i, axis in enumerate("xyz"):
+            line = ax.plot(ta, mu[:, i] * 1e3, linewidth=1.0, label=f"μ_{axis}")[0]
+            ax.fill_between(
+                ta, (mu[:, i] - sig[:, i]) * 1e3, (mu[:, i] + sig[:, i]) * 1e3,
+                color=line.get_color(), alpha=0.2, linewidth=0,
+            )
+        ax.set_ylabel("misalignment (mrad)")
+        ax.set_title("misalignment estimate ± 1σ", fontsize="small")
+        ax.legend(loc="upper right", fontsize="small")
+        ax.grid(True, alpha=0.3)
+
+    axes[-1].set_xlabel("t (s)")
+    out = os.fspath(path)
+    fig.savefig(out, format="png")
+    return out

@@ -1,0 +1,345 @@
+//! Conversions between the NumPy arrays the Python layer hands over and core types, and the
+//! one sample loop every vectorised function runs (with the GIL released).
+//!
+//! The Python layer (`accalign/_args.py`) validates and broadcasts the arguments of a public
+//! function and hands them over as [`Columns`]: one `(N, w)` float64 array per argument
+//! (usually zero-copy `numpy.broadcast_to` views), in the documented order of the native
+//! function. [`map_rows`] gathers the `I` values of each sample and turns them into `O` output
+//! values with a closure that builds core types and delegates to the core.
+
+use accalign_core::compensate::Compensator;
+use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::motion::NavState;
+use accalign_core::{Ellipsoid, GRS80, WGS84};
+use nalgebra::Matrix3;
+use numpy::ndarray::{Array2, ArrayView2};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use crate::error::CoreError;
+
+/// Largest accepted `max |Cᵀ C − I|` of an attitude matrix and `| |q| − 1 |` of a quaternion.
+pub const ROTATION_TOL: f64 = 1e-6;
+
+/// The option of `options` named `value` (ASCII case-insensitive), for argument `arg`; the
+/// error lists the accepted names.
+pub fn choice<T: Copy>(arg: &str, value: &str, options: &[(&str, T)]) -> Result<T, CoreError> {
+    options
+        .iter()
+        .find(|(name, _)| name.eq_ignore_ascii_case(value))
+        .map(|&(_, t)| t)
+        .ok_or_else(|| {
+            let names: Vec<String> = options.iter().map(|(n, _)| format!("'{n}'")).collect();
+            CoreError::invalid(
+                arg,
+                format_args!("must be one of {}, got '{value}'", names.join(", ")),
+            )
+        })
+}
+
+/// The reference ellipsoid named `value`: `"WGS84"` or `"GRS80"` (contract §2).
+pub fn ellipsoid_named(value: &str) -> Result<Ellipsoid, CoreError> {
+    choice("ellipsoid", value, &[("WGS84", WGS84), ("GRS80", GRS80)])
+}
+
+/// `value` if it is finite, else an error naming `arg`.
+pub fn finite(arg: &str, value: f64) -> Result<f64, CoreError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(CoreError::invalid(
+            arg,
+            format_args!("must be finite, got {value}"),
+        ))
+    }
+}
+
+/// Every element of `values` finite, else an error naming `arg` and the element.
+pub fn all_finite(arg: &str, values: &[f64]) -> Result<(), CoreError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(CoreError::invalid(
+            &format!("{arg}[{i}]"),
+            format_args!("must be finite, got {}", values[i]),
+        )),
+    }
+}
+
+/// Three consecutive values as a vector of frame `F`.
+pub fn vec3<F: accalign_core::Frame>(v: &[f64]) -> Vector<F> {
+    Vector::new(v[0], v[1], v[2])
+}
+
+/// `C_b^n` from a row-major 3×3 direction cosine matrix, checked to be a rotation:
+/// `max |Cᵀ C − I| ≤` [`ROTATION_TOL`] and `det C > 0`.
+pub fn rotation_from_dcm(arg: &str, m: &[f64]) -> Result<Rotation<Body, Ned>, CoreError> {
+    let c = Matrix3::from_row_slice(&m[..9]);
+    let err = (c.transpose() * c - Matrix3::identity()).abs().max();
+    let det = c.determinant();
+    let proper = err <= ROTATION_TOL && det > 0.0; // false for NaN
+    if !proper {
+        return Err(CoreError::invalid(
+            arg,
+            format_args!(
+                "must be a rotation matrix C_b^n (orthonormal, det +1): max|C^T C - I| = {err:e}, det = {det}"
+            ),
+        ));
+    }
+    Ok(Rotation::from_matrix_unchecked(c))
+}
+
+/// `C_b^n` from a Hamilton unit quaternion `q_nb` given as `(x, y, z, w)` (scalar last, as in
+/// the project's JSON schemas and ROS), checked to be unit within [`ROTATION_TOL`].
+pub fn rotation_from_quat_xyzw(arg: &str, q: &[f64]) -> Result<Rotation<Body, Ned>, CoreError> {
+    let (x, y, z, w) = (q[0], q[1], q[2], q[3]);
+    let norm = (x * x + y * y + z * z + w * w).sqrt();
+    let unit = (norm - 1.0).abs() <= ROTATION_TOL; // false for NaN
+    if !unit {
+        return Err(CoreError::invalid(
+            arg,
+            format_args!("must be a unit quaternion (x, y, z, w), got norm {norm}"),
+        ));
+    }
+    Rotation::from_quaternion_wxyz(w, x, y, z)
+        .ok_or_else(|| CoreError::invalid(arg, "must be a unit quaternion (x, y, z, w)"))
+}
+
+/// How an attitude is passed: a row-major DCM (9 columns) or a quaternion `(x, y, z, w)` (4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Attitude {
+    /// Row-major `C_b^n`, 9 columns.
+    Dcm,
+    /// `q_nb` as `(x, y, z, w)`, 4 columns.
+    QuatXyzw,
+}
+
+impl Attitude {
+    /// From the native argument `attitude`: `"dcm"` or `"quat"`.
+    pub fn parse(value: &str) -> Result<Self, CoreError> {
+        choice(
+            "attitude",
+            value,
+            &[("dcm", Self::Dcm), ("quat", Self::QuatXyzw)],
+        )
+    }
+
+    /// Number of columns.
+    pub fn width(self) -> usize {
+        match self {
+            Self::Dcm => 9,
+            Self::QuatXyzw => 4,
+        }
+    }
+
+    /// The rotation held in the first [`Self::width`] values of `v`.
+    pub fn rotation(self, v: &[f64]) -> Result<Rotation<Body, Ned>, CoreError> {
+        match self {
+            Self::Dcm => rotation_from_dcm("c_bn", v),
+            Self::QuatXyzw => rotation_from_quat_xyzw("c_bn", v),
+        }
+    }
+}
+
+/// A navigation state from geodetic latitude `lat` (rad), height `h` (m), NED velocity `v`
+/// (m/s) and `dv^n/dt` `a` (m/s²); the longitude, which no formula uses, is 0.
+pub fn nav_state(lat: f64, h: f64, v: &[f64], a: &[f64]) -> NavState {
+    NavState {
+        lat_rad: lat,
+        lon_rad: 0.0,
+        h_m: h,
+        v_ned_mps: vec3(v),
+        a_ned_mps2: vec3(a),
+    }
+}
+
+/// A compensator from the names the Python API uses.
+pub fn compensator(
+    ellipsoid_name: &str,
+    zeta: f64,
+    eta: f64,
+    gravity_model: &str,
+    d_model: &str,
+) -> Result<Compensator, CoreError> {
+    Ok(Compensator {
+        ellipsoid: ellipsoid_named(ellipsoid_name)?,
+        deflection: accalign_core::gravity::Deflection {
+            zeta_rad: finite("zeta", zeta)?,
+            eta_rad: finite("eta", eta)?,
+        },
+        gravity_model: crate::functions::parse_gravity_model("gravity_model", gravity_model)?,
+        model: crate::functions::parse_d_model("d_model", d_model)?,
+    })
+}
+
+/// The arguments of a vectorised native call: one `(N, w_k)` float64 array per argument (any
+/// strides, including the zero strides of `numpy.broadcast_to`), `Σ w_k = I` columns in all.
+pub type Columns<'py> = Vec<PyReadonlyArray2<'py, f64>>;
+
+/// Maps every sample `i` of `views` — row `i` of each view, side by side, `I` values — to `O`
+/// values with `f`, row-major into a vector of `N·O` values. The first failing sample stops
+/// the loop; its error carries the sample number.
+pub fn map_views<const I: usize, const O: usize, F>(
+    views: &[ArrayView2<'_, f64>],
+    n: usize,
+    mut f: F,
+) -> Result<Vec<f64>, CoreError>
+where
+    F: FnMut(&[f64; I]) -> Result<[f64; O], CoreError>,
+{
+    let mut out = Vec::with_capacity(n * O);
+    let mut r = [0.0; I];
+    for i in 0..n {
+        let mut j = 0;
+        for v in views {
+            for value in v.row(i) {
+                r[j] = *value;
+                j += 1;
+            }
+        }
+        out.extend_from_slice(&f(&r).map_err(|e| e.at_row(i))?);
+    }
+    Ok(out)
+}
+
+/// The vectorised call of every native function: checks that `columns` hold `I` columns of
+/// equal length N, maps the samples with `f` while the GIL is released, and returns the
+/// `(N, O)` result.
+pub fn map_rows<'py, const I: usize, const O: usize, F>(
+    py: Python<'py>,
+    columns: &[PyReadonlyArray2<'py, f64>],
+    f: F,
+) -> PyResult<Bound<'py, PyArray2<f64>>>
+where
+    F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
+{
+    let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
+    let n = check_columns(&views, I)?;
+    let data = py.detach(|| map_views::<I, O, _>(&views, n, &f))?;
+    let out = Array2::from_shape_vec((n, O), data)
+        .map_err(|e| CoreError::invalid("result", format_args!("has a bad shape: {e}")))?;
+    Ok(out.into_pyarray(py))
+}
+
+/// N, the common number of rows of `views`, if they have `width` columns in all.
+pub fn check_columns(views: &[ArrayView2<'_, f64>], width: usize) -> Result<usize, CoreError> {
+    let shapes: Vec<&[usize]> = views.iter().map(|v| v.shape()).collect();
+    let total: usize = views.iter().map(|v| v.ncols()).sum();
+    let n = views.first().map_or(0, |v| v.nrows());
+    if total != width || views.iter().any(|v| v.nrows() != n) {
+        return Err(CoreError::invalid(
+            "columns",
+            format_args!(
+                "must be (N, w) arrays with {width} columns in all, got shapes {shapes:?}"
+            ),
+        ));
+    }
+    Ok(n)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use numpy::ndarray::{Axis, Slice, array};
+
+    #[test]
+    fn choice_is_case_insensitive_and_lists_the_options() {
+        let opts = [("closed_form", 1), ("paper_eq8", 2)];
+        assert_eq!(choice("model", "PAPER_EQ8", &opts), Ok(2));
+        let e = choice("model", "eq7", &opts).unwrap_err();
+        assert_eq!(
+            e.0,
+            "model must be one of 'closed_form', 'paper_eq8', got 'eq7'"
+        );
+        assert!(ellipsoid_named("grs80").is_ok());
+        let e = ellipsoid_named("clarke1866").unwrap_err().0;
+        assert!(e.starts_with("ellipsoid"));
+    }
+
+    #[test]
+    fn map_views_joins_columns_of_any_strides_and_names_the_failing_sample() {
+        let a = array![[1.0], [3.0], [5.0]];
+        let b = array![[2.0, 20.0], [4.0, 40.0], [6.0, 60.0]];
+        let f = |r: &[f64; 3]| Ok([r[0] + r[1], r[2]]);
+        let views = [a.view(), b.view()];
+        assert_eq!(
+            map_views(&views, 3, &f).unwrap(),
+            vec![3.0, 20.0, 7.0, 40.0, 11.0, 60.0]
+        );
+        // A column-major copy, every other row, and a zero-stride broadcast of one sample.
+        let fortran = b.t().to_owned();
+        let every_other = b.slice_axis(Axis(0), Slice::new(0, None, 2));
+        let one = array![[7.0]];
+        let broadcast = one.broadcast((2, 1)).unwrap();
+        let views = [broadcast, every_other];
+        assert_eq!(
+            map_views(&views, 2, &f).unwrap(),
+            vec![9.0, 20.0, 13.0, 60.0]
+        );
+        let views = [a.view(), fortran.t()];
+        assert_eq!(map_views(&views, 3, &f).unwrap()[2..4], [7.0, 40.0]);
+        let fail = |r: &[f64; 1]| {
+            if r[0] > 2.0 {
+                Err(CoreError::invalid("x", "must be <= 2"))
+            } else {
+                Ok([r[0]])
+            }
+        };
+        let e = map_views(&[a.view()], 3, &fail).unwrap_err();
+        assert_eq!(e.0, "sample 1: x must be <= 2");
+    }
+
+    #[test]
+    fn columns_must_agree() {
+        let a = array![[1.0], [3.0]];
+        let b = array![[2.0, 20.0], [4.0, 40.0]];
+        assert_eq!(check_columns(&[a.view(), b.view()], 3), Ok(2));
+        assert!(
+            check_columns(&[a.view(), b.view()], 2)
+                .unwrap_err()
+                .0
+                .starts_with("columns")
+        );
+        let short = array![[1.0]];
+        assert!(check_columns(&[short.view(), b.view()], 3).is_err());
+        assert_eq!(check_columns(&[], 0), Ok(0));
+    }
+
+    #[test]
+    fn rotations_are_checked() {
+        let identity = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        assert!(rotation_from_dcm("c_bn", &identity).is_ok());
+        let reflection = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0];
+        assert!(
+            rotation_from_dcm("c_bn", &reflection)
+                .unwrap_err()
+                .0
+                .contains("det")
+        );
+        let scaled = identity.map(|v| 2.0 * v);
+        assert!(rotation_from_dcm("c_bn", &scaled).is_err());
+        // 90° about z, as (x, y, z, w): x_body → east.
+        let h = core::f64::consts::FRAC_1_SQRT_2;
+        let q = rotation_from_quat_xyzw("c_bn", &[0.0, 0.0, h, h]).unwrap();
+        let east = q * Vector::<Body>::new(1.0, 0.0, 0.0);
+        assert!((east - Vector::new(0.0, 1.0, 0.0)).norm() < 1e-15);
+        assert!(rotation_from_quat_xyzw("c_bn", &[0.0, 0.0, 0.0, 2.0]).is_err());
+        assert!(rotation_from_quat_xyzw("c_bn", &[0.0; 4]).is_err());
+    }
+
+    #[test]
+    fn attitude_widths() {
+        assert_eq!(Attitude::parse("dcm").unwrap().width(), 9);
+        assert_eq!(Attitude::parse("quat").unwrap().width(), 4);
+        assert!(Attitude::parse("euler").is_err());
+    }
+
+    #[test]
+    fn finiteness_names_the_element() {
+        assert!(all_finite("f", &[1.0, 2.0, 3.0]).is_ok());
+        assert_eq!(
+            all_finite("f", &[1.0, f64::NAN, 3.0]).unwrap_err().0,
+            "f[1] must be finite, got NaN"
+        );
+        assert!(finite("zeta", f64::INFINITY).is_err());
+    }
+}

@@ -1,0 +1,60 @@
+//! # accalign-py
+//!
+//! The native module `accalign._accalign` of the Python package `accalign` (contract §7): a
+//! thin pyo3 layer over `accalign-core`. The public API, its documentation and the argument
+//! checking and NumPy broadcasting live in `python/accalign/`; this crate only
+//!
+//! * turns float64 arrays (one row per sample, one array per argument) into core types, calls
+//!   the core and returns arrays ([`convert::map_rows`], which releases the GIL while it loops),
+//! * wraps the core's streaming [`accalign_core::compensate::Compensator`] and
+//!   [`accalign_core::alignment::AlignmentAccumulator`] as Python classes,
+//! * maps every core error to a Python `ValueError` in one place ([`error`]).
+//!
+//! | module | content |
+//! | --- | --- |
+//! | [`functions`] | vectorised gravity, radii, D terms, Eötvös, specific force, sensitivities, allocation, triad σ, θ, Γ, two-position calibration |
+//! | [`compensate`] | `Compensator` |
+//! | [`alignment`] | `AlignmentEstimator` |
+//! | [`convert`] | argument arrays ↔ core types, option names, attitude checks, the sample loop |
+//! | [`error`] | core errors → `ValueError` |
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod alignment;
+pub mod compensate;
+pub mod convert;
+pub mod error;
+pub mod functions;
+
+use pyo3::prelude::*;
+
+/// The native module; import the package `accalign`, not this.
+#[pymodule]
+mod _accalign {
+    #[pymodule_export]
+    use crate::alignment::PyAlignmentEstimator;
+    #[pymodule_export]
+    use crate::compensate::PyCompensator;
+    #[pymodule_export]
+    use crate::functions::{
+        allocate, d_terms, eotvos, gamma, gamma_great_circle, gamma_second_order, gravity_vector,
+        max_tilt, ned_to_paper, normal_gravity, orientation_function, paper_to_ned, radii,
+        sensitivities, sigma_triad, specific_force, theta, tilt, two_position, two_position_sigma,
+        worst_case_sensitivities,
+    };
+
+    use super::*;
+
+    #[pymodule_init]
+    fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
+        m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+        m.add("PARAMETERS", crate::functions::PARAMETERS)?;
+        m.add(
+            "COMPENSATED_FIELDS",
+            crate::compensate::COMPENSATED_FIELDS.to_vec(),
+        )?;
+        m.add("ROTATION_TOL", crate::convert::ROTATION_TOL)?;
+        Ok(())
+    }
+}
