@@ -130,10 +130,19 @@ pub struct InspectArgs {
 pub fn parse_position(s: &str) -> Result<GeoPosition, String> {
     let parts: Vec<&str> = s.split(',').map(str::trim).collect();
     let [lat, lon, h] = parts.as_slice() else {
-        return Err(format!("expected LAT,LON,H (degrees, degrees, metres), got '{s}'"));
+        return Err(format!(
+            "expected LAT,LON,H (degrees, degrees, metres), got '{s}'"
+        ));
     };
-    let num = |v: &str, what: &str| v.parse::<f64>().map_err(|_| format!("{what} '{v}' is not a number"));
-    let (lat, lon, h) = (num(lat, "latitude")?, num(lon, "longitude")?, num(h, "height")?);
+    let num = |v: &str, what: &str| {
+        v.parse::<f64>()
+            .map_err(|_| format!("{what} '{v}' is not a number"))
+    };
+    let (lat, lon, h) = (
+        num(lat, "latitude")?,
+        num(lon, "longitude")?,
+        num(h, "height")?,
+    );
     if !(-180.0..=360.0).contains(&lon) {
         return Err(format!("longitude {lon}° is outside [-180, 360]"));
     }

@@ -40,7 +40,9 @@ pub use error::{Error, ExitClass, Result};
 
 /// Runs one parsed command line.
 pub fn run(cli: cli::Cli) -> Result<()> {
-    let ctx = commands::Context { progress: !cli.no_progress };
+    let ctx = commands::Context {
+        progress: !cli.no_progress,
+    };
     match cli.command {
         cli::Command::Inspect(args) => commands::inspect::run(&ctx, &args),
         cli::Command::Replay(args) => commands::replay::run(&ctx, &args),

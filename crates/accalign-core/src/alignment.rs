@@ -210,60 +210,86 @@ impl AlignmentEstimate {
     /// estimate, `y = f_meas − f_true`, `f` = `f_true`, both in the triad's axes.
     pub fn residual(&self, y: &Vector<Body>, f_true: &Vector<Body>) -> Vector<Body> {
         let x = &self.x;
-        let (b, mu) = (Vector3::new(x[0], x[1], x[2]), Vector3::new(x[3], x[4], x[5]));
+        let (b, mu) = (
+            Vector3::new(x[0], x[1], x[2]),
+            Vector3::new(x[3], x[4], x[5]),
+        );
         let f = f_true.as_nalgebra();
         let model = b + mu.cross(f) + Vector3::new(x[6] * f.x, x[7] * f.y, x[8] * f.z);
         Vector::from_nalgebra(y.as_nalgebra() - model)
     }
-
-    /// The same estimate with every 1-sigma multiplied by `factor` (e.g. the square root of a
-    /// [`ResidualCorrelation::inflation`]).
-    pub fn with_sigma_scaled(mut self, factor: f64) -> Self {
-        self.sigma = self.sigma.map(|s| s * factor);
-        self
-    }
 }
 
-/// Variance inflation for time-correlated residuals, by batch means: residuals summed over
-/// batches of consecutive samples; with independent residuals `Σ_b S_b² ≈ Σ_i r_i²`, with
-/// correlated ones (e.g. navigation-derived acceleration smoothed over a window) the ratio is
-/// the effective number of correlated samples, `1 + 2 Σ_k ρ_k`. Constant memory, no_std.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct ResidualCorrelation {
-    batch: [f64; 3],
-    batch_n: u64,
-    sum_batch_sq: [f64; 3],
-    sum_sq: [f64; 3],
+/// Batch ("cluster-robust") covariance for time-correlated residuals: the score
+/// `g_b = Σ_{i∈b} Jᵢᵀ rᵢ` of each batch of consecutive samples is summed into
+/// `G = Σ_b g_b g_bᵀ`, and `Cov(x̂) = H⁻¹ G H⁻¹` (the sandwich estimator, H the information).
+/// With independent residuals it equals the usual `σ² H⁻¹`; with correlated ones (e.g. a
+/// navigation-derived acceleration smoothed over a window) it counts each batch, not each
+/// sample, as independent — in the direction of each state. Batches must be much longer than
+/// the correlation time. Constant memory, no_std.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatchScores {
+    score: StateVec,
+    meat: Info,
+    batches: u64,
 }
 
-impl ResidualCorrelation {
-    /// Adds one residual (m/s², per axis) to the current batch.
-    pub fn push(&mut self, r: &Vector<Body>) {
-        for (k, v) in r.to_array().into_iter().enumerate() {
-            self.batch[k] += v;
-            self.sum_sq[k] += v * v;
+impl Default for BatchScores {
+    fn default() -> Self {
+        Self {
+            score: StateVec::zeros(),
+            meat: Info::zeros(),
+            batches: 0,
         }
-        self.batch_n += 1;
+    }
+}
+
+impl BatchScores {
+    /// Adds one sample's score, its residual taken under the (running) estimate `est`:
+    /// `y = f_meas − f_true` and `f_true` (m/s², triad axes) as in
+    /// [`AlignmentAccumulator::push`].
+    pub fn push(&mut self, est: &AlignmentEstimate, y: &Vector<Body>, f_true: &Vector<Body>) {
+        let r = est.residual(y, f_true);
+        for axis in 0..3 {
+            self.score += jacobian_row(axis, f_true.as_nalgebra()) * r.as_nalgebra()[axis];
+        }
     }
 
-    /// Closes the current batch (call at batch boundaries, e.g. every few smoothing windows).
+    /// Closes the current batch.
     pub fn end_batch(&mut self) {
-        if self.batch_n == 0 {
-            return;
-        }
-        for k in 0..3 {
-            self.sum_batch_sq[k] += self.batch[k] * self.batch[k];
-        }
-        (self.batch, self.batch_n) = ([0.0; 3], 0);
+        self.meat += self.score * self.score.transpose();
+        self.score = StateVec::zeros();
+        self.batches += 1;
     }
 
-    /// The variance inflation factor (≥ 1): the largest over the axes of `Σ S_b² / Σ r_i²`.
-    /// 1 when there is no closed batch.
-    pub fn inflation(&self) -> f64 {
-        (0..3)
-            .filter(|&k| self.sum_sq[k] > 0.0)
-            .map(|k| self.sum_batch_sq[k] / self.sum_sq[k])
-            .fold(1.0, f64::max)
+    /// Number of closed batches.
+    pub fn batches(&self) -> u64 {
+        self.batches
+    }
+
+    /// The 1-sigma of `est` from the sandwich `H⁻¹ G H⁻¹` over the observable states of
+    /// `acc`; NaN for states not estimated or not observable. With fewer than 5 batches the
+    /// sandwich is unreliable and `est`'s own σ are returned.
+    pub fn sigma(
+        &self,
+        acc: &AlignmentAccumulator,
+        est: &AlignmentEstimate,
+        sel: &StateSelection,
+    ) -> [f64; STATES] {
+        if self.batches < 5 {
+            return est.sigma;
+        }
+        let (h, g) = acc.normal_equations(sel);
+        let (h_obs, _) = restrict(&h, &g, &est.observable);
+        let p = pseudo_inverse(&h_obs);
+        let cov = p * self.meat * p;
+        core::array::from_fn(|i| {
+            if est.sigma[i].is_nan() {
+                f64::NAN
+            } else {
+                sqrt(cov[(i, i)].max(0.0))
+            }
+        })
     }
 }
 

@@ -139,26 +139,72 @@ fn non_finite_samples_are_refused() {
     assert_eq!(acc.count(), 0);
 }
 
-#[test]
-fn batch_means_inflation_measures_the_correlation_length() {
-    use accalign_core::alignment::ResidualCorrelation;
-    let mut rng = StdRng::seed_from_u64(11);
-    let noise = Normal::new(0.0, 1.0).unwrap();
-    // White residuals: inflation ≈ 1. Residuals held constant over runs of 10: ≈ 10.
-    let (mut white, mut held) = (ResidualCorrelation::default(), ResidualCorrelation::default());
-    let mut value = 0.0;
-    for i in 0..200_000 {
-        let w: f64 = noise.sample(&mut rng);
-        white.push(&Vector::new(w, w, w));
-        if i % 10 == 0 {
-            value = noise.sample(&mut rng);
+/// One run of `n` samples whose noise is held over `hold` samples: the estimate, its naive σ
+/// and its batch-sandwich σ (batches of 400).
+fn correlated_run(seed: u64, n: usize, hold: usize) -> ([f64; 9], [f64; 9], [f64; 9]) {
+    use accalign_core::alignment::BatchScores;
+    let mut rng = StdRng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, 0.01).unwrap();
+    let mut acc = AlignmentAccumulator::new();
+    let mut samples = Vec::with_capacity(n);
+    let mut held = Vector::<Body>::zeros();
+    for (i, &(roll, pitch, yaw)) in swinging(n).iter().enumerate() {
+        let c_nb = Rotation::<Body, Ned>::from_roll_pitch_yaw(roll, pitch, yaw).inverse();
+        let f = c_nb * Vector::<Ned>::new(0.0, 0.0, -G);
+        if i % hold == 0 {
+            held = Vector::new(
+                noise.sample(&mut rng),
+                noise.sample(&mut rng),
+                noise.sample(&mut rng),
+            );
         }
-        held.push(&Vector::new(value, value, value));
-        if i % 100 == 99 {
-            white.end_batch();
-            held.end_batch();
+        acc.push(&held, &f);
+        samples.push((held, f));
+    }
+    let sel = StateSelection::default();
+    let est = acc.solve_unconstrained(&sel);
+    let mut scores = BatchScores::default();
+    for (i, (y, f)) in samples.iter().enumerate() {
+        scores.push(&est, y, f);
+        if i % 400 == 399 {
+            scores.end_batch();
         }
     }
-    assert!((white.inflation() - 1.0).abs() < 0.1, "white: {}", white.inflation());
-    assert!((held.inflation() - 10.0).abs() < 1.0, "held: {}", held.inflation());
+    (est.x, est.sigma, scores.sigma(&acc, &est, &sel))
+}
+
+#[test]
+fn batch_sandwich_sigma_matches_the_monte_carlo_spread_of_correlated_noise() {
+    // Truth is zero; the spread of 60 estimates is the reference. Noise held over 25 samples
+    // makes the naive σ (white assumption) too small; the sandwich must follow the spread.
+    let runs: Vec<_> = (0..60)
+        .map(|seed| correlated_run(100 + seed, 12_000, 25))
+        .collect();
+    for i in [2usize, 3, 4, 5] {
+        let spread = (runs.iter().map(|r| r.0[i] * r.0[i]).sum::<f64>() / runs.len() as f64).sqrt();
+        let naive = runs.iter().map(|r| r.1[i]).sum::<f64>() / runs.len() as f64;
+        let robust = runs.iter().map(|r| r.2[i]).sum::<f64>() / runs.len() as f64;
+        assert!(
+            (robust / spread - 1.0).abs() < 0.3,
+            "state {i}: sandwich {robust:e} vs spread {spread:e}"
+        );
+        // A bias sees the held noise undiluted (its Jacobian is constant): the white-noise σ is
+        // ≈ 5× too small there. Rotations see it through random attitudes, which decorrelate.
+        if i == 2 {
+            assert!(
+                naive < 0.4 * spread,
+                "bias_z: naive {naive:e} should underestimate {spread:e}"
+            );
+        }
+    }
+    // White noise: the sandwich agrees with the usual σ.
+    let (_, naive, robust) = correlated_run(1, 12_000, 1);
+    for i in 0..6 {
+        assert!(
+            (robust[i] / naive[i] - 1.0).abs() < 0.25,
+            "white, state {i}: {} vs {}",
+            robust[i],
+            naive[i]
+        );
+    }
 }

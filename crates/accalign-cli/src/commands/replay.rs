@@ -11,10 +11,13 @@ use clap::{Args, ValueEnum};
 use super::Context;
 use crate::cli::{Format, InputArgs, parse_position, parse_positive_seconds};
 use crate::error::{Error, Result, write_stdout};
+use crate::input::{LogInfo, LogMessage};
 use crate::msg::sample::GeoPosition;
+use crate::replay::nav::TimeNs;
 use crate::replay::output::McapSink;
+use crate::replay::records::AlignmentRecord;
 use crate::replay::summary::Summary;
-use crate::replay::{NavOptions, Platform, ReplayOptions, replay};
+use crate::replay::{NavOptions, Platform, ReplayOptions, SampleOut, Sink, replay};
 use crate::simulate::writer::AtomicOutput;
 
 /// Long help of `accalign replay`.
@@ -149,11 +152,16 @@ fn parse_positive(s: &str) -> std::result::Result<f64, String> {
 
 /// Parses `ROLL,PITCH,YAW` in degrees.
 pub fn parse_mounting(s: &str) -> std::result::Result<[f64; 3], String> {
-    let v: Vec<f64> = s.split(',').map(|p| p.trim().parse::<f64>()).collect::<std::result::Result<_, _>>()
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<std::result::Result<_, _>>()
         .map_err(|_| format!("expected ROLL,PITCH,YAW in degrees, got '{s}'"))?;
     match v.as_slice() {
         [r, p, y] if v.iter().all(|x| x.is_finite()) => Ok([*r, *p, *y]),
-        _ => Err(format!("expected three finite angles ROLL,PITCH,YAW in degrees, got '{s}'")),
+        _ => Err(format!(
+            "expected three finite angles ROLL,PITCH,YAW in degrees, got '{s}'"
+        )),
     }
 }
 
@@ -168,13 +176,20 @@ impl ReplayArgs {
         o.overrides = self.input.overrides();
         o.position = self.position;
         if let Some([r, p, y]) = self.mounting {
-            o.mounting = Rotation::<Body, Body>::from_roll_pitch_yaw(r.to_radians(), p.to_radians(), y.to_radians());
+            o.mounting = Rotation::<Body, Body>::from_roll_pitch_yaw(
+                r.to_radians(),
+                p.to_radians(),
+                y.to_radians(),
+            );
         }
         o.platform = match self.platform {
             PlatformArg::Ned => Platform::Ned,
             PlatformArg::Track => Platform::Track,
         };
-        o.nav = NavOptions { half_window_ns: secs_ns(self.window / 2.0), gap_limit_ns: secs_ns(self.gap_limit) };
+        o.nav = NavOptions {
+            half_window_ns: secs_ns(self.window / 2.0),
+            gap_limit_ns: secs_ns(self.gap_limit),
+        };
         o.states.scale_factor = self.scale_factors;
         o.bounds.max_bias_mps2 = self.max_bias;
         o.bounds.max_misalignment_rad = self.max_misalignment.to_radians();
@@ -197,13 +212,18 @@ impl ReplayArgs {
 
     /// The output path: `--output`, else the log's name with `.accalign.mcap`.
     pub fn output_path(&self) -> PathBuf {
-        self.output.clone().unwrap_or_else(|| default_output(&self.log))
+        self.output
+            .clone()
+            .unwrap_or_else(|| default_output(&self.log))
     }
 }
 
 /// `dir/name.mcap` → `dir/name.accalign.mcap`.
 pub fn default_output(log: &Path) -> PathBuf {
-    let stem = log.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "replay".into());
+    let stem = log
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "replay".into());
     log.with_file_name(format!("{stem}.accalign.mcap"))
 }
 
@@ -212,14 +232,15 @@ pub fn run(ctx: &Context, args: &ReplayArgs) -> Result<()> {
     crate::interrupt::install();
     let opts = args.options(ctx);
     let target = args.output_path();
-    if same_file(&target, &args.log) {
-        return Err(Error::usage(format!("{}: the output would overwrite the input", target.display())));
-    }
-    let out = AtomicOutput::create(&target, args.force)?;
-    let summary = write_replay(&opts, &out)?;
-    let summary_file = args.summary.as_ref().map(|p| AtomicOutput::create(p, true)).transpose()?;
+    let (out, summary) = replay_to_temporary(&opts, &target, args.force, None)?;
+    let summary_file = args
+        .summary
+        .as_ref()
+        .map(|p| AtomicOutput::create(p, true))
+        .transpose()?;
     if let Some(file) = &summary_file {
-        serde_json::to_writer_pretty(file.file(), &summary).map_err(|e| Error::cant_create(format!("{}: {e}", file.target().display())))?;
+        serde_json::to_writer_pretty(file.file(), &summary)
+            .map_err(|e| Error::cant_create(format!("{}: {e}", file.target().display())))?;
     }
     out.commit(args.force)?;
     if let Some(file) = summary_file {
@@ -228,14 +249,83 @@ pub fn run(ctx: &Context, args: &ReplayArgs) -> Result<()> {
     print_summary(&summary, args.format, &target)
 }
 
-fn write_replay(opts: &ReplayOptions, out: &AtomicOutput) -> Result<Summary> {
-    let mut sink = McapSink::new(BufWriter::new(out.file()))?;
+/// Replays `opts` into the output MCAP `target` exactly as `accalign replay` writes it (refused
+/// over the input, or over an existing file unless `force`; written to a temporary file and
+/// renamed on success), also handing every result to `also` (the Python package's
+/// [`crate::replay::arrays::ArraySink`]). Neither prints nor installs the Ctrl-C handler.
+pub fn write_replay_file(
+    opts: &ReplayOptions,
+    target: &Path,
+    force: bool,
+    also: Option<&mut dyn Sink>,
+) -> Result<Summary> {
+    let (out, summary) = replay_to_temporary(opts, target, force, also)?;
+    out.commit(force)?;
+    Ok(summary)
+}
+
+fn replay_to_temporary(
+    opts: &ReplayOptions,
+    target: &Path,
+    force: bool,
+    also: Option<&mut dyn Sink>,
+) -> Result<(AtomicOutput, Summary)> {
+    if same_file(target, &opts.input) {
+        return Err(Error::usage(format!(
+            "{}: the output would overwrite the input",
+            target.display()
+        )));
+    }
+    let out = AtomicOutput::create(target, force)?;
+    let summary = write_replay(opts, &out, also)?;
+    Ok((out, summary))
+}
+
+fn write_replay(
+    opts: &ReplayOptions,
+    out: &AtomicOutput,
+    also: Option<&mut dyn Sink>,
+) -> Result<Summary> {
+    let mut sink = Tee {
+        mcap: McapSink::new(BufWriter::new(out.file()))?,
+        also,
+    };
     let result = replay(opts, &mut sink);
     // Finish even after a failure: the mcap writer must not be dropped unfinished.
-    let finished = sink.finish();
+    let finished = sink.mcap.finish();
     let summary = result?;
     finished?;
     Ok(summary)
+}
+
+/// The output MCAP and, optionally, another sink fed with the same results.
+struct Tee<'a, M: Sink> {
+    mcap: M,
+    also: Option<&'a mut dyn Sink>,
+}
+
+impl<M: Sink> Sink for Tee<'_, M> {
+    fn begin(&mut self, info: &LogInfo) -> Result<()> {
+        self.mcap.begin(info)?;
+        self.also.as_mut().map_or(Ok(()), |s| s.begin(info))
+    }
+
+    fn copy(&mut self, msg: &LogMessage) -> Result<()> {
+        self.mcap.copy(msg)?;
+        self.also.as_mut().map_or(Ok(()), |s| s.copy(msg))
+    }
+
+    fn sample(&mut self, s: &SampleOut<'_>) -> Result<()> {
+        self.mcap.sample(s)?;
+        self.also.as_mut().map_or(Ok(()), |a| a.sample(s))
+    }
+
+    fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()> {
+        self.mcap.alignment(t_ns, rec)?;
+        self.also
+            .as_mut()
+            .map_or(Ok(()), |s| s.alignment(t_ns, rec))
+    }
 }
 
 fn same_file(a: &Path, b: &Path) -> bool {
@@ -249,7 +339,8 @@ fn print_summary(summary: &Summary, format: Format, target: &Path) -> Result<()>
     match format {
         Format::Text => write_stdout(&format!("{}\nwrote {}\n", summary.text(), target.display())),
         Format::Json => {
-            let text = serde_json::to_string_pretty(summary).map_err(|e| Error::internal(e.to_string()))?;
+            let text = serde_json::to_string_pretty(summary)
+                .map_err(|e| Error::internal(e.to_string()))?;
             write_stdout(&format!("{text}\n"))
         }
     }

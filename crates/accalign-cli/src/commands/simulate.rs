@@ -17,8 +17,9 @@ use crate::error::{Error, Result, write_stdout};
 use crate::progress::Progress;
 use crate::simulate::scenario::Scenario;
 use crate::simulate::trajectory::Trajectory;
+use crate::simulate::truth::TruthReport;
 use crate::simulate::writer::{AtomicOutput, Format};
-use crate::simulate::{RunNames, simulate};
+use crate::simulate::{Observer, RunNames, simulate_observed};
 
 /// Long help of `accalign simulate`.
 pub const SIMULATE_ABOUT: &str = "\
@@ -93,8 +94,34 @@ pub fn run(ctx: &Context, args: &SimulateArgs) -> Result<()> {
     if let Some(seed) = args.seed {
         scenario.seed = seed;
     }
+    let (report, truth_path) = write_simulation(ctx, args, &text, &scenario, &mut ())?;
+    let stats = &report.trajectory.stats;
+    write_stdout(&format!(
+        "wrote {} ({} format: {} IMU samples at {} Hz, {} GNSS epochs, {:.1} s) and {}\n",
+        args.output.display(),
+        args.format.name(),
+        stats.imu_samples,
+        scenario.rates.imu_hz,
+        stats.gnss_epochs,
+        report.trajectory.duration_s,
+        truth_path.display()
+    ))
+}
+
+/// Simulates `scenario` (parsed from `text`, the file `args.scenario`, with `args.seed` applied)
+/// into `args.output` and its truth JSON exactly as `accalign simulate` writes them (temporary
+/// files renamed on success, existing ones kept unless `args.force`), handing every sample to
+/// `observer` (the Python package collects arrays). Returns the truth report and the truth
+/// file's path. Neither prints nor installs the Ctrl-C handler.
+pub fn write_simulation(
+    ctx: &Context,
+    args: &SimulateArgs,
+    text: &str,
+    scenario: &Scenario,
+    observer: &mut dyn Observer,
+) -> Result<(TruthReport, PathBuf)> {
     let in_scenario = |e: String| Error::data(format!("{}: {e}", args.scenario.display()));
-    let trajectory = Trajectory::new(&scenario).map_err(|e| in_scenario(e.0))?;
+    let trajectory = Trajectory::new(scenario).map_err(|e| in_scenario(e.0))?;
     let n = trajectory.sample_count(scenario.rates.imu_hz);
     let truth_path = args
         .truth
@@ -107,13 +134,21 @@ pub fn run(ctx: &Context, args: &SimulateArgs) -> Result<()> {
     let truth_out = AtomicOutput::create(&truth_path, args.force)?;
     let names = RunNames {
         scenario_file: &file_name(&args.scenario),
-        scenario_text: &text,
+        scenario_text: text,
         mcap_file: &file_name(&args.output),
         truth_file: &file_name(&truth_path),
     };
     let progress = Progress::new(ctx.progress, Some(n), "simulate");
     let sink = BufWriter::with_capacity(1 << 20, log_out.file());
-    let result = simulate(&scenario, &trajectory, args.format, &names, sink, &progress);
+    let result = simulate_observed(
+        scenario,
+        &trajectory,
+        args.format,
+        &names,
+        sink,
+        &progress,
+        observer,
+    );
     progress.finish();
     let (sink, report) = result.map_err(|e| {
         if e.exit_code() == 65 {
@@ -136,15 +171,5 @@ pub fn run(ctx: &Context, args: &SimulateArgs) -> Result<()> {
     }
     log_out.commit(args.force)?;
     truth_out.commit(args.force)?;
-    let stats = &report.trajectory.stats;
-    write_stdout(&format!(
-        "wrote {} ({} format: {} IMU samples at {} Hz, {} GNSS epochs, {:.1} s) and {}\n",
-        args.output.display(),
-        args.format.name(),
-        stats.imu_samples,
-        scenario.rates.imu_hz,
-        stats.gnss_epochs,
-        report.trajectory.duration_s,
-        truth_path.display()
-    ))
+    Ok((report, truth_path))
 }

@@ -3,9 +3,9 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
-use accalign_core::alignment::{AlignmentAccumulator, AlignmentEstimate, ResidualCorrelation};
+use accalign_core::alignment::{AlignmentAccumulator, AlignmentEstimate, BatchScores};
 use accalign_core::compensate::{Compensated, Compensator};
-use accalign_core::frames::{Body, Ned, Rotation};
+use accalign_core::frames::{Body, Ned, Rotation, Vector};
 use accalign_core::motion::NavState;
 use accalign_core::vertical::horizontal_specific_force_mps2;
 
@@ -78,7 +78,11 @@ impl TermStats {
 
     /// Root mean square.
     pub fn rms(&self) -> f64 {
-        if self.n == 0 { 0.0 } else { (self.sum_sq / self.n as f64).sqrt() }
+        if self.n == 0 {
+            0.0
+        } else {
+            (self.sum_sq / self.n as f64).sqrt()
+        }
     }
 }
 
@@ -101,9 +105,9 @@ pub struct EngineResult {
     pub sensor_axes: Axes,
     /// First and last IMU time compensated (ns).
     pub span_ns: Option<(TimeNs, TimeNs)>,
-    /// Batch-means correlation of the residuals under the running estimate; its
-    /// [`ResidualCorrelation::inflation`] scales the variance of the final estimate.
-    pub correlation: ResidualCorrelation,
+    /// Batch scores of the residuals under the running estimate, for the sandwich 1-sigma
+    /// that allows for time-correlated residuals.
+    pub scores: BatchScores,
 }
 
 /// The engine's state between stream items.
@@ -130,7 +134,11 @@ impl<'a> Engine<'a> {
                 "no position: the log has no fix channel (NavSatFix, accalign.NavState, foxglove.LocationFix); give --position LAT,LON,H",
             ));
         }
-        let comp = Compensator { model: opts.d_model, gravity_model: opts.gravity_model, ..Compensator::new(opts.ellipsoid) };
+        let comp = Compensator {
+            model: opts.d_model,
+            gravity_model: opts.gravity_model,
+            ..Compensator::new(opts.ellipsoid)
+        };
         Ok(Self {
             opts,
             roles,
@@ -156,20 +164,24 @@ impl<'a> Engine<'a> {
             sink.copy(&item.message)?;
         }
         let d = item.decoded;
-        let rejections: Vec<String> = d.rejections().map(|(role, r)| format!("{}:{}", role.name(), r.key())).collect();
+        let rejections: Vec<String> = d
+            .rejections()
+            .map(|(role, r)| format!("{}:{}", role.name(), r.key()))
+            .collect();
         for key in rejections {
             self.count(key);
         }
-        if let Some(Ok(p)) = d.position {
-            if self.in_order(0, p.time.time_ns) {
-                let g = p.position;
-                self.track.push_position(p.time.time_ns, g.lat_rad, g.lon_rad, g.h_m);
-            }
+        if let Some(Ok(p)) = d.position
+            && self.in_order(0, p.time.time_ns)
+        {
+            let g = p.position;
+            self.track
+                .push_position(p.time.time_ns, g.lat_rad, g.lon_rad, g.h_m);
         }
-        if let Some(Ok(a)) = d.attitude {
-            if self.in_order(2, a.time.time_ns) {
-                self.attitudes.push(a.time.time_ns, &a.body_to_ned);
-            }
+        if let Some(Ok(a)) = d.attitude
+            && self.in_order(2, a.time.time_ns)
+        {
+            self.attitudes.push(a.time.time_ns, &a.body_to_ned);
         }
         if let Some(Ok(v)) = d.velocity {
             self.push_velocity(v.time.time_ns, &v.velocity);
@@ -198,7 +210,11 @@ impl<'a> Engine<'a> {
     fn push_velocity(&mut self, t: TimeNs, v: &Velocity) {
         let v_ned = match v {
             Velocity::Ned(v) => Some(*v),
-            Velocity::Body(vb) => self.attitudes.at(t, self.opts.nav.gap_limit_ns).ok().map(|c| c * *vb),
+            Velocity::Body(vb) => self
+                .attitudes
+                .at(t, self.opts.nav.gap_limit_ns)
+                .ok()
+                .map(|c| c * *vb),
         };
         match v_ned {
             Some(v) if self.in_order(1, t) => self.track.push_velocity(t, &v),
@@ -238,7 +254,8 @@ impl<'a> Engine<'a> {
         let oldest = self.pending.front().map(|(s, _)| s.time.time_ns);
         if let Some(t) = oldest {
             self.track.prune_before(t, &self.opts.nav);
-            self.attitudes.prune_before(t.saturating_sub(self.opts.nav.gap_limit_ns));
+            self.attitudes
+                .prune_before(t.saturating_sub(self.opts.nav.gap_limit_ns));
         }
         Ok(())
     }
@@ -251,11 +268,17 @@ impl<'a> Engine<'a> {
         let ell = &self.opts.ellipsoid;
         let (state, source) = match self.opts.position {
             Some(p) => {
-                let mut state = NavState { lat_rad: p.lat_rad, lon_rad: p.lon_rad, h_m: p.h_m, ..Default::default() };
+                let mut state = NavState {
+                    lat_rad: p.lat_rad,
+                    lon_rad: p.lon_rad,
+                    h_m: p.h_m,
+                    ..Default::default()
+                };
                 if self.roles.velocity.is_none() {
                     (state, VelocitySource::Zero)
                 } else {
-                    (state.v_ned_mps, state.a_ned_mps2) = self.track.velocity_at(t, &self.opts.nav)?;
+                    (state.v_ned_mps, state.a_ned_mps2) =
+                        self.track.velocity_at(t, &self.opts.nav)?;
                     (state, VelocitySource::Channel)
                 }
             }
@@ -316,35 +339,50 @@ impl<'a> Engine<'a> {
         self.result.norm_sums.0 += f.norm();
         self.result.norm_sums.1 += expected.norm();
         let d = out.d_terms;
-        for (s, x) in self.result.d_terms_mgal.iter_mut().zip([d.d1_mps2, d.d2_mps2, d.d_mps2]) {
+        for (s, x) in self
+            .result
+            .d_terms_mgal
+            .iter_mut()
+            .zip([d.d1_mps2, d.d2_mps2, d.d_mps2])
+        {
             s.push(x / super::records::MGAL);
         }
         self.result.span_ns = Some(self.result.span_ns.map_or((t, t), |(a, _)| (a, t)));
         let epsilon_rad = c_bn.matrix()[(2, 2)].clamp(-1.0, 1.0).acos();
         let f_h_mps2 = horizontal_specific_force_mps2(&(c_bn * f));
-        let s = SampleOut { t_ns: t, imu, raw, state, c_bn, velocity_source: source, out, epsilon_rad, f_h_mps2 };
+        let s = SampleOut {
+            t_ns: t,
+            imu,
+            raw,
+            state,
+            c_bn,
+            velocity_source: source,
+            out,
+            epsilon_rad,
+            f_h_mps2,
+        };
         sink.sample(&s)?;
         self.maybe_alignment(t, sink)
     }
 
-    /// Batches are 15 smoothing windows long (at least 30 s): much longer than the correlation
-    /// the differentiator gives the navigation-derived acceleration, whose batch sums then
-    /// telescope to the velocity errors at the batch ends.
-    fn track_correlation(&mut self, t: TimeNs, y: &accalign_core::frames::Vector<Body>, f: &accalign_core::frames::Vector<Body>) {
+    /// Batches are five smoothing windows long (at least 5 s): much longer than the correlation
+    /// the differentiator gives the navigation-derived acceleration.
+    fn track_correlation(&mut self, t: TimeNs, y: &Vector<Body>, f: &Vector<Body>) {
         let Some(est) = &self.running else { return };
-        let r = est.residual(y, f);
-        self.result.correlation.push(&r);
-        let batch = (30 * self.opts.nav.half_window_ns).max(30_000_000_000);
+        self.result.scores.push(est, y, f);
+        let batch = (10 * self.opts.nav.half_window_ns).max(5_000_000_000);
         let next = *self.next_batch_ns.get_or_insert(t.saturating_add(batch));
         if t >= next {
-            self.result.correlation.end_batch();
+            self.result.scores.end_batch();
             self.next_batch_ns = Some(t.saturating_add(batch));
         }
     }
 
     fn maybe_alignment(&mut self, t: TimeNs, sink: &mut dyn Sink) -> Result<()> {
         let period = self.opts.alignment_period_ns;
-        let next = *self.next_alignment_ns.get_or_insert(t.saturating_add(period));
+        let next = *self
+            .next_alignment_ns
+            .get_or_insert(t.saturating_add(period));
         if t >= next {
             self.next_alignment_ns = Some(t.saturating_add(period));
             let est = self.estimate();
@@ -354,15 +392,33 @@ impl<'a> Engine<'a> {
         Ok(())
     }
 
-    /// The unconstrained estimate of everything accumulated so far, its 1-sigma inflated for
-    /// the residuals' time correlation.
+    /// The unconstrained estimate of everything accumulated so far, with robust 1-sigma.
     pub fn estimate(&self) -> AlignmentEstimate {
-        let est = self.result.accumulator.solve_unconstrained(&self.opts.states);
-        est.with_sigma_scaled(self.result.correlation.inflation().sqrt())
+        let est = self
+            .result
+            .accumulator
+            .solve_unconstrained(&self.opts.states);
+        self.with_robust_sigma(est)
+    }
+
+    /// `est` with each 1-sigma the larger of the white-noise one and the batch sandwich (which
+    /// allows for residuals correlated in time, e.g. by the smoothing differentiator).
+    pub fn with_robust_sigma(&self, mut est: AlignmentEstimate) -> AlignmentEstimate {
+        let r = &self.result;
+        let robust = r.scores.sigma(&r.accumulator, &est, &self.opts.states);
+        for (s, rb) in est.sigma.iter_mut().zip(robust) {
+            *s = s.max(rb);
+        }
+        est
     }
 
     fn record(&self, t: TimeNs, est: &AlignmentEstimate) -> AlignmentRecord {
-        AlignmentRecord::new(t, est, self.result.sensor_axes, self.opts.states.scale_factor)
+        AlignmentRecord::new(
+            t,
+            est,
+            self.result.sensor_axes,
+            self.opts.states.scale_factor,
+        )
     }
 }
 

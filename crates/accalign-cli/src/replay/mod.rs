@@ -5,6 +5,7 @@
 //! output MCAP of contract §5, the Python package collects arrays. The final estimate is solved
 //! with bounds (clarabel) and returned in a [`summary::Summary`].
 
+pub mod arrays;
 pub mod engine;
 pub mod nav;
 pub mod output;
@@ -105,9 +106,17 @@ impl ReplayOptions {
 pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summary> {
     let input = Input::open(&opts.input, InputOptions::default())?;
     let roles = Roles::detect(input.info(), &opts.overrides)?;
-    let scope = if opts.copy_input { Scope::AllChannels } else { Scope::RoleChannels };
+    let scope = if opts.copy_input {
+        Scope::AllChannels
+    } else {
+        Scope::RoleChannels
+    };
     let mut stream = input.stream(&roles, scope)?;
-    let total = if opts.copy_input { input.info().message_count } else { None };
+    let total = if opts.copy_input {
+        input.info().message_count
+    } else {
+        None
+    };
     let progress = Progress::new(opts.progress, total, "replay");
     let mut engine = Engine::new(opts, &roles)?;
     sink.begin(input.info())?;

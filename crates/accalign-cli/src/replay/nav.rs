@@ -41,7 +41,10 @@ pub struct NavOptions {
 
 impl Default for NavOptions {
     fn default() -> Self {
-        Self { half_window_ns: 1_000_000_000, gap_limit_ns: 1_000_000_000 }
+        Self {
+            half_window_ns: 1_000_000_000,
+            gap_limit_ns: 1_000_000_000,
+        }
     }
 }
 
@@ -116,7 +119,11 @@ impl Series3 {
     pub fn interpolate(&self, t: TimeNs, gap_limit_ns: u64) -> Result<[f64; 3], NavMiss> {
         let (i, j) = self.bracket(t, gap_limit_ns)?;
         let ((ti, vi), (tj, vj)) = (self.samples[i], self.samples[j]);
-        let w = if tj > ti { (t - ti) as f64 / (tj - ti) as f64 } else { 0.0 };
+        let w = if tj > ti {
+            (t - ti) as f64 / (tj - ti) as f64
+        } else {
+            0.0
+        };
         Ok(core::array::from_fn(|k| vi[k] + w * (vj[k] - vi[k])))
     }
 
@@ -132,7 +139,9 @@ impl Series3 {
             return Err(NavMiss::Wait);
         }
         let lo = self.samples.partition_point(|s| s.0 + hw < t);
-        let hi = self.samples.partition_point(|s| s.0 <= t.saturating_add(hw));
+        let hi = self
+            .samples
+            .partition_point(|s| s.0 <= t.saturating_add(hw));
         Ok(quadratic_fit(self.samples.range(lo..hi), t))
     }
 }
@@ -150,8 +159,14 @@ fn bracket<S>(
     gap_limit_ns: u64,
     closed: bool,
 ) -> Result<(usize, usize), NavMiss> {
-    let end = if closed { NavMiss::OutsideSpan } else { NavMiss::Wait };
-    let (Some(first), Some(last)) = (samples.front(), samples.back()) else { return Err(end) };
+    let end = if closed {
+        NavMiss::OutsideSpan
+    } else {
+        NavMiss::Wait
+    };
+    let (Some(first), Some(last)) = (samples.front(), samples.back()) else {
+        return Err(end);
+    };
     if t > time(last) {
         return Err(end);
     }
@@ -172,7 +187,10 @@ fn bracket<S>(
 /// Least-squares polynomial `c0 + c1 τ + … + c_d τ^d` (τ in s, d = [`FIT_DEGREE`], lowered
 /// when the window holds fewer distinct stamps) through `samples` around `t`; value, first and
 /// second derivative at τ = 0.
-fn quadratic_fit<'a>(samples: impl Iterator<Item = &'a (TimeNs, [f64; 3])> + Clone, t: TimeNs) -> Fit3 {
+fn quadratic_fit<'a>(
+    samples: impl Iterator<Item = &'a (TimeNs, [f64; 3])> + Clone,
+    t: TimeNs,
+) -> Fit3 {
     const N: usize = FIT_DEGREE + 1;
     let tau = |s: &(TimeNs, [f64; 3])| (s.0 as i128 - t as i128) as f64 * 1e-9;
     let mut m = [0.0f64; 2 * N - 1];
@@ -197,8 +215,14 @@ fn quadratic_fit<'a>(samples: impl Iterator<Item = &'a (TimeNs, [f64; 3])> + Clo
     let lu = a.lu();
     let coef = |k: usize| -> [f64; 3] {
         let b = nalgebra::DVector::from_fn(n, |i, _| r[i][k]);
-        let c = lu.solve(&b).unwrap_or_else(|| nalgebra::DVector::from_element(1, b[0] / m[0].max(1.0)));
-        [c[0], c.get(1).copied().unwrap_or(0.0), 2.0 * c.get(2).copied().unwrap_or(0.0)]
+        let c = lu
+            .solve(&b)
+            .unwrap_or_else(|| nalgebra::DVector::from_element(1, b[0] / m[0].max(1.0)));
+        [
+            c[0],
+            c.get(1).copied().unwrap_or(0.0),
+            2.0 * c.get(2).copied().unwrap_or(0.0),
+        ]
     };
     let c: [[f64; 3]; 3] = core::array::from_fn(coef);
     Fit3 {
@@ -255,7 +279,11 @@ impl AttitudeSeries {
     pub fn at(&self, t: TimeNs, gap_limit_ns: u64) -> Result<Rotation<Body, Ned>, NavMiss> {
         let (i, j) = bracket(&self.samples, |s| s.0, t, gap_limit_ns, self.closed)?;
         let ((ti, qi), (tj, qj)) = (self.samples[i], self.samples[j]);
-        let w = if tj > ti { (t - ti) as f64 / (tj - ti) as f64 } else { 0.0 };
+        let w = if tj > ti {
+            (t - ti) as f64 / (tj - ti) as f64
+        } else {
+            0.0
+        };
         let q = qi.try_slerp(&qj, w, 1e-12).unwrap_or(qi);
         Ok(Rotation::from_nalgebra(q.to_rotation_matrix()))
     }
@@ -302,25 +330,58 @@ impl NavTrack {
 
     /// The navigation state at `t`: from the velocity channel when there is one, else from
     /// the positions by the smoothing differentiator (module doc).
-    pub fn state_at(&self, ell: &Ellipsoid, t: TimeNs, opts: &NavOptions) -> Result<NavState, NavMiss> {
+    pub fn state_at(
+        &self,
+        ell: &Ellipsoid,
+        t: TimeNs,
+        opts: &NavOptions,
+    ) -> Result<NavState, NavMiss> {
         if self.velocities.is_empty() {
             let f = self.positions.fit(t, opts)?;
             let p = self.positions.interpolate(t, opts.gap_limit_ns)?;
-            let d1 = GeodeticRates { lat: f.d1[0], lon: f.d1[1], h: f.d1[2] };
-            let d2 = GeodeticRates { lat: f.d2[0], lon: f.d2[1], h: f.d2[2] };
-            return Ok(NavState::from_geodetic_rates(ell, p[0], wrap_pi(p[1]), p[2], &d1, &d2));
+            let d1 = GeodeticRates {
+                lat: f.d1[0],
+                lon: f.d1[1],
+                h: f.d1[2],
+            };
+            let d2 = GeodeticRates {
+                lat: f.d2[0],
+                lon: f.d2[1],
+                h: f.d2[2],
+            };
+            return Ok(NavState::from_geodetic_rates(
+                ell,
+                p[0],
+                wrap_pi(p[1]),
+                p[2],
+                &d1,
+                &d2,
+            ));
         }
         let p = self.positions.interpolate(t, opts.gap_limit_ns)?;
         let (v, a) = self.velocity_at(t, opts)?;
-        Ok(NavState { lat_rad: p[0], lon_rad: wrap_pi(p[1]), h_m: p[2], v_ned_mps: v, a_ned_mps2: a })
+        Ok(NavState {
+            lat_rad: p[0],
+            lon_rad: wrap_pi(p[1]),
+            h_m: p[2],
+            v_ned_mps: v,
+            a_ned_mps2: a,
+        })
     }
 
     /// NED velocity (m/s) and its derivative (m/s², smoothing differentiator) at `t` from the
     /// velocity channel.
-    pub fn velocity_at(&self, t: TimeNs, opts: &NavOptions) -> Result<(Vector<Ned>, Vector<Ned>), NavMiss> {
+    pub fn velocity_at(
+        &self,
+        t: TimeNs,
+        opts: &NavOptions,
+    ) -> Result<(Vector<Ned>, Vector<Ned>), NavMiss> {
         let f = self.velocities.fit(t, opts)?;
         let v = self.velocities.interpolate(t, opts.gap_limit_ns)?;
-        Ok((Vector::new(v[0], v[1], v[2]), Vector::new(f.d1[0], f.d1[1], f.d1[2])))
+        Ok((
+            Vector::new(v[0], v[1], v[2]),
+            Vector::new(f.d1[0], f.d1[1], f.d1[2]),
+        ))
     }
 }
 
@@ -328,7 +389,11 @@ impl NavTrack {
 fn wrap_pi(x: f64) -> f64 {
     let tau = std::f64::consts::TAU;
     let y = x - tau * (x / tau).round();
-    if y <= -std::f64::consts::PI { y + tau } else { y }
+    if y <= -std::f64::consts::PI {
+        y + tau
+    } else {
+        y
+    }
 }
 
 #[cfg(test)]
@@ -383,7 +448,10 @@ mod tests {
         assert_eq!(s.interpolate(2 * S, o.gap_limit_ns), Err(NavMiss::Gap));
         assert_eq!(s.interpolate(6 * S, o.gap_limit_ns), Err(NavMiss::Wait));
         s.close();
-        assert_eq!(s.interpolate(6 * S, o.gap_limit_ns), Err(NavMiss::OutsideSpan));
+        assert_eq!(
+            s.interpolate(6 * S, o.gap_limit_ns),
+            Err(NavMiss::OutsideSpan)
+        );
         assert_eq!(s.interpolate(5 * S, o.gap_limit_ns), Ok([1.0; 3]));
     }
 
@@ -396,9 +464,13 @@ mod tests {
             track.push_position(k * S / 10, 0.1, wrap_pi(lon), 100.0);
         }
         track.close();
-        let st = track.state_at(&accalign_core::WGS84, 2 * S, &NavOptions::default()).unwrap();
+        let st = track
+            .state_at(&accalign_core::WGS84, 2 * S, &NavOptions::default())
+            .unwrap();
         let ve = st.v_ned_mps.east();
-        let expected = accalign_core::WGS84.radii(0.1).prime_vertical_m * 0.1f64.cos() * step * 10.0 + 100.0 * 0.1f64.cos() * step * 10.0;
+        let expected =
+            accalign_core::WGS84.radii(0.1).prime_vertical_m * 0.1f64.cos() * step * 10.0
+                + 100.0 * 0.1f64.cos() * step * 10.0;
         assert!((ve - expected).abs() < 1e-6, "{ve} vs {expected}");
     }
 }

@@ -67,14 +67,24 @@ impl<W: Write + Seek> McapSink<W> {
             .map_err(write_error)?;
         let qos = BTreeMap::from([("offered_qos_profiles".to_owned(), String::new())]);
         let mut ros = |name: &str, text: &str, topic: &str| -> Result<u16> {
-            let schema = mcap.add_schema(name, "ros2msg", text.as_bytes()).map_err(write_error)?;
-            mcap.add_channel(schema, topic, "cdr", &qos).map_err(write_error)
+            let schema = mcap
+                .add_schema(name, "ros2msg", text.as_bytes())
+                .map_err(write_error)?;
+            mcap.add_channel(schema, topic, "cdr", &qos)
+                .map_err(write_error)
         };
         let imu = ros(Imu::TYPE_NAME, Imu::SCHEMA_TEXT, IMU_COMPENSATED)?;
-        let motion = ros(Vector3Stamped::TYPE_NAME, Vector3Stamped::SCHEMA_TEXT, MOTION_ACCEL)?;
+        let motion = ros(
+            Vector3Stamped::TYPE_NAME,
+            Vector3Stamped::SCHEMA_TEXT,
+            MOTION_ACCEL,
+        )?;
         let mut json = |doc: JsonSchemaDoc, topic: &str| -> Result<u16> {
-            let schema = mcap.add_schema(doc.name, schemas::SCHEMA_ENCODING, doc.text.as_bytes()).map_err(write_error)?;
-            mcap.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &BTreeMap::new()).map_err(write_error)
+            let schema = mcap
+                .add_schema(doc.name, schemas::SCHEMA_ENCODING, doc.text.as_bytes())
+                .map_err(write_error)?;
+            mcap.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &BTreeMap::new())
+                .map_err(write_error)
         };
         let d_terms = json(schemas::ACCALIGN_D_TERMS, D_TERMS)?;
         let vertical = json(schemas::ACCALIGN_VERTICAL, VERTICAL)?;
@@ -95,17 +105,34 @@ impl<W: Write + Seek> McapSink<W> {
     /// Writes the summary and footer; the file is complete only after this.
     pub fn finish(mut self) -> Result<()> {
         self.mcap.finish().map_err(write_error)?;
-        self.mcap.into_inner().flush().map_err(|e| Error::cant_create(format!("writing the output MCAP: {e}")))
+        self.mcap
+            .into_inner()
+            .flush()
+            .map_err(|e| Error::cant_create(format!("writing the output MCAP: {e}")))
     }
 
     fn put(&mut self, channel_id: u16, log_ns: u64, publish_ns: u64, data: &[u8]) -> Result<()> {
         self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader { channel_id, sequence: self.sequence, log_time: log_ns, publish_time: publish_ns };
-        self.mcap.write_to_known_channel(&header, data).map_err(write_error)
+        let header = MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: log_ns,
+            publish_time: publish_ns,
+        };
+        self.mcap
+            .write_to_known_channel(&header, data)
+            .map_err(write_error)
     }
 
-    fn put_json<T: Serialize>(&mut self, channel_id: u16, log_ns: u64, publish_ns: u64, value: &T) -> Result<()> {
-        let data = serde_json::to_vec(value).map_err(|e| Error::internal(format!("JSON encoding: {e}")))?;
+    fn put_json<T: Serialize>(
+        &mut self,
+        channel_id: u16,
+        log_ns: u64,
+        publish_ns: u64,
+        value: &T,
+    ) -> Result<()> {
+        let data = serde_json::to_vec(value)
+            .map_err(|e| Error::internal(format!("JSON encoding: {e}")))?;
         self.put(channel_id, log_ns, publish_ns, &data)
     }
 
@@ -113,14 +140,24 @@ impl<W: Write + Seek> McapSink<W> {
         if let Some(&id) = self.copied.get(&input_id) {
             return Ok(Some(id));
         }
-        let Some(channel) = self.inputs.get(&input_id).cloned() else { return Ok(None) };
+        let Some(channel) = self.inputs.get(&input_id).cloned() else {
+            return Ok(None);
+        };
         let schema_id = match &channel.schema {
-            Some(sc) => self.mcap.add_schema(&sc.name, &sc.encoding, &sc.data).map_err(write_error)?,
+            Some(sc) => self
+                .mcap
+                .add_schema(&sc.name, &sc.encoding, &sc.data)
+                .map_err(write_error)?,
             None => 0,
         };
         let id = self
             .mcap
-            .add_channel(schema_id, &channel.topic, &channel.message_encoding, &channel.metadata)
+            .add_channel(
+                schema_id,
+                &channel.topic,
+                &channel.message_encoding,
+                &channel.metadata,
+            )
             .map_err(write_error)?;
         self.copied.insert(input_id, id);
         Ok(Some(id))
@@ -139,9 +176,17 @@ fn in_axes(v: &Vector<Body>, axes: Axes) -> Vector3 {
 /// linear acceleration replaced), else one built from the decoded sample.
 fn compensated_imu(raw: &LogMessage, imu: &ImuSample, f: Vector3) -> Imu {
     let mut msg = Imu::decode(&raw.data).unwrap_or_else(|_| Imu {
-        header: Header { stamp: Time::from_ns(imu.time.time_ns), frame_id: imu.frame_id.clone() },
+        header: Header {
+            stamp: Time::from_ns(imu.time.time_ns),
+            frame_id: imu.frame_id.clone(),
+        },
         angular_velocity: in_axes(&imu.angular_rate_radps, imu.sensor_axes),
-        orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
+        orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        },
         orientation_covariance: [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         ..Imu::default()
     });
@@ -151,7 +196,11 @@ fn compensated_imu(raw: &LogMessage, imu: &ImuSample, f: Vector3) -> Imu {
 
 impl<W: Write + Seek> Sink for McapSink<W> {
     fn begin(&mut self, info: &LogInfo) -> Result<()> {
-        self.inputs = info.channels.iter().map(|(&id, c)| (id, Arc::clone(&c.mcap))).collect();
+        self.inputs = info
+            .channels
+            .iter()
+            .map(|(&id, c)| (id, Arc::clone(&c.mcap)))
+            .collect();
         Ok(())
     }
 
@@ -168,8 +217,13 @@ impl<W: Write + Seek> Sink for McapSink<W> {
         let imu = compensated_imu(s.raw, s.imu, in_axes(&s.out.f_comp_mps2, axes));
         let data = imu.encode().map_err(|e| Error::internal(e.to_string()))?;
         self.put(self.imu, log, publish, &data)?;
-        let motion = Vector3Stamped { header: imu.header.clone(), vector: in_axes(&s.out.motion_accel_mps2, axes) };
-        let data = motion.encode().map_err(|e| Error::internal(e.to_string()))?;
+        let motion = Vector3Stamped {
+            header: imu.header.clone(),
+            vector: in_axes(&s.out.motion_accel_mps2, axes),
+        };
+        let data = motion
+            .encode()
+            .map_err(|e| Error::internal(e.to_string()))?;
         self.put(self.motion, log, publish, &data)?;
         let d = DTermsRecord::new(s.t_ns, &s.out, &s.state, s.velocity_source);
         self.put_json(self.d_terms, log, publish, &d)?;

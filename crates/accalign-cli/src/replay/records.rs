@@ -130,7 +130,11 @@ pub struct Observable {
 }
 
 fn ned3(v: &Vector<Ned>) -> Ned3 {
-    Ned3 { north: v.north(), east: v.east(), down: v.down() }
+    Ned3 {
+        north: v.north(),
+        east: v.east(),
+        down: v.down(),
+    }
 }
 
 impl DTermsRecord {

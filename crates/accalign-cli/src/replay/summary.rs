@@ -13,9 +13,9 @@ use std::fmt::Write as _;
 use accalign_core::alignment::{AlignmentEstimate, STATES};
 use serde::Serialize;
 
+use super::ReplayOptions;
 use super::engine::{Engine, TermStats, scale_mismatch};
 use super::records::in_sensor_axes;
-use super::ReplayOptions;
 use crate::error::Result;
 use crate::input::{LogInfo, RoleChoice, Roles, StreamStats};
 use crate::msg::json::Axes;
@@ -102,9 +102,9 @@ pub struct Estimate {
 pub struct Residual {
     /// RMS per axis (m/s²).
     pub rms_mps2: [f64; 3],
-    /// Variance inflation applied to the 1-sigma for the residuals' time correlation
-    /// (batch means; 1 for white residuals).
-    pub sigma_inflation: f64,
+    /// Number of batches of the sandwich 1-sigma (each σ is the larger of the white-noise one
+    /// and the batch sandwich; below 5 batches only the white-noise one).
+    pub sigma_batches: u64,
 }
 
 /// One D term.
@@ -119,19 +119,32 @@ pub struct TermSummary {
 }
 
 const STATE_NAMES: [&str; STATES] = [
-    "bias_x", "bias_y", "bias_z", "misalignment_x", "misalignment_y", "misalignment_z",
-    "scale_factor_x", "scale_factor_y", "scale_factor_z",
+    "bias_x",
+    "bias_y",
+    "bias_z",
+    "misalignment_x",
+    "misalignment_y",
+    "misalignment_z",
+    "scale_factor_x",
+    "scale_factor_y",
+    "scale_factor_z",
 ];
 
 /// `state:upper|lower` of the states at a bound, in the input's axes (FRD → FLU flips the
 /// sign of the y and z components of the bias and the misalignment).
 fn active_bounds(active: &[Option<bool>; STATES], axes: Axes) -> Vec<String> {
-    let flips = |i: usize| axes == Axes::Flu && i < 6 && i % 3 != 0;
+    let flips = |i: usize| axes == Axes::Flu && i < 6 && !i.is_multiple_of(3);
     active
         .iter()
         .enumerate()
         .filter_map(|(i, a)| a.map(|upper| (i, upper != flips(i))))
-        .map(|(i, upper)| format!("{}:{}", STATE_NAMES[i], if upper { "upper" } else { "lower" }))
+        .map(|(i, upper)| {
+            format!(
+                "{}:{}",
+                STATE_NAMES[i],
+                if upper { "upper" } else { "lower" }
+            )
+        })
         .collect()
 }
 
@@ -140,7 +153,11 @@ pub fn rejection_text(rejected: &BTreeMap<String, u64>) -> String {
     if rejected.is_empty() {
         return "nothing was rejected".into();
     }
-    rejected.iter().map(|(k, n)| format!("{k} {n}")).collect::<Vec<_>>().join(", ")
+    rejected
+        .iter()
+        .map(|(k, n)| format!("{k} {n}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn topic(r: &Option<RoleChoice>) -> Option<String> {
@@ -164,11 +181,12 @@ impl Summary {
     ) -> Result<Self> {
         let r = &engine.result;
         let mut warnings = roles.warnings.clone();
-        let inflation = r.correlation.inflation();
         let (est, active) = match r.accumulator.solve_bounded(&opts.states, &opts.bounds) {
-            Ok(b) => (b.estimate.with_sigma_scaled(inflation.sqrt()), b.active),
+            Ok(b) => (engine.with_robust_sigma(b.estimate), b.active),
             Err(e) => {
-                warnings.push(format!("bounded solve failed ({e}); the unconstrained estimate is reported"));
+                warnings.push(format!(
+                    "bounded solve failed ({e}); the unconstrained estimate is reported"
+                ));
                 (engine.estimate(), [None; STATES])
             }
         };
@@ -178,21 +196,43 @@ impl Summary {
         let (mis, mis_sigma) = triple(&est, 1, axes);
         let with_scale = opts.states.scale_factor;
         let (scale, scale_sigma) = triple(&est, 2, Axes::Frd);
-        let o = |k: usize| [est.observable[3 * k], est.observable[3 * k + 1], est.observable[3 * k + 2]];
-        let mut observable = BTreeMap::from([("bias".to_owned(), o(0)), ("misalignment".to_owned(), o(1))]);
+        let o = |k: usize| {
+            [
+                est.observable[3 * k],
+                est.observable[3 * k + 1],
+                est.observable[3 * k + 2],
+            ]
+        };
+        let mut observable =
+            BTreeMap::from([("bias".to_owned(), o(0)), ("misalignment".to_owned(), o(1))]);
         if with_scale {
             observable.insert("scale_factor".into(), o(2));
         }
         let active_bounds = active_bounds(&active, axes);
-        let terms = ["D1", "D2", "D"].iter().zip(&r.d_terms_mgal).map(|(k, s): (&&str, &TermStats)| {
-            (k.to_string(), TermSummary { min: s.min, max: s.max, rms: s.rms() })
-        });
+        let terms =
+            ["D1", "D2", "D"]
+                .iter()
+                .zip(&r.d_terms_mgal)
+                .map(|(k, s): (&&str, &TermStats)| {
+                    (
+                        k.to_string(),
+                        TermSummary {
+                            min: s.min,
+                            max: s.max,
+                            rms: s.rms(),
+                        },
+                    )
+                });
         Ok(Self {
             accalign_version: env!("CARGO_PKG_VERSION").into(),
             input: InputSummary {
                 path: opts.input.display().to_string(),
                 imu_topic: roles.imu.topic.clone(),
-                fix_topic: if opts.position.is_some() { None } else { topic(&roles.position) },
+                fix_topic: if opts.position.is_some() {
+                    None
+                } else {
+                    topic(&roles.position)
+                },
                 velocity_topic: topic(&roles.velocity),
                 attitude_topic: topic(&roles.attitude),
                 sensor_axes: axes,
@@ -216,7 +256,10 @@ impl Summary {
                 observable,
                 active_bounds,
             },
-            residual: Residual { rms_mps2: est.residual_rms_mps2, sigma_inflation: inflation },
+            residual: Residual {
+                rms_mps2: est.residual_rms_mps2,
+                sigma_batches: r.scores.batches(),
+            },
             d_terms_mgal: terms.collect(),
             warnings,
         })
@@ -226,29 +269,76 @@ impl Summary {
     pub fn text(&self) -> String {
         let mut s = String::new();
         let i = &self.input;
-        let _ = writeln!(s, "accalign replay {}  ({:.1} s, {} of {} IMU samples compensated)", i.path, i.duration_s, self.counts.imu_compensated, self.counts.imu_messages);
-        let _ = writeln!(s, "  IMU       {} ({})", i.imu_topic, axes_name(i.sensor_axes));
-        for (role, t) in [("position", &i.fix_topic), ("velocity", &i.velocity_topic), ("attitude", &i.attitude_topic)] {
+        let _ = writeln!(
+            s,
+            "accalign replay {}  ({:.1} s, {} of {} IMU samples compensated)",
+            i.path, i.duration_s, self.counts.imu_compensated, self.counts.imu_messages
+        );
+        let _ = writeln!(
+            s,
+            "  IMU       {} ({})",
+            i.imu_topic,
+            axes_name(i.sensor_axes)
+        );
+        for (role, t) in [
+            ("position", &i.fix_topic),
+            ("velocity", &i.velocity_topic),
+            ("attitude", &i.attitude_topic),
+        ] {
             let _ = writeln!(s, "  {role:<9} {}", t.as_deref().unwrap_or("-"));
         }
         let e = &self.estimate;
-        let _ = writeln!(s, "\nestimate ({} axes)          x              y              z", axes_name(i.sensor_axes));
-        row(&mut s, "bias [mg]", &e.bias_mps2, &e.bias_sigma_mps2, 1e3 / 9.80665);
-        row(&mut s, "misalignment [deg]", &e.misalignment_rad, &e.misalignment_sigma_rad, 180.0 / std::f64::consts::PI);
+        let _ = writeln!(
+            s,
+            "\nestimate ({} axes)          x              y              z",
+            axes_name(i.sensor_axes)
+        );
+        row(
+            &mut s,
+            "bias [mg]",
+            &e.bias_mps2,
+            &e.bias_sigma_mps2,
+            1e3 / 9.80665,
+        );
+        row(
+            &mut s,
+            "misalignment [deg]",
+            &e.misalignment_rad,
+            &e.misalignment_sigma_rad,
+            180.0 / std::f64::consts::PI,
+        );
         if let (Some(x), Some(sg)) = (&e.scale_factor_error, &e.scale_factor_error_sigma) {
             row(&mut s, "scale factor [ppm]", x, sg, 1e6);
         }
         let r = &self.residual.rms_mps2;
-        let _ = writeln!(s, "  {:<22}{:>14.1} {:>14.1} {:>14.1}", "residual rms [mGal]", r[0] / 1e-5, r[1] / 1e-5, r[2] / 1e-5);
+        let _ = writeln!(
+            s,
+            "  {:<22}{:>14.1} {:>14.1} {:>14.1}",
+            "residual rms [mGal]",
+            r[0] / 1e-5,
+            r[1] / 1e-5,
+            r[2] / 1e-5
+        );
         if !e.active_bounds.is_empty() {
             let _ = writeln!(s, "  at bounds: {}", e.active_bounds.join(", "));
         }
-        let _ = writeln!(s, "\nD terms [mGal]        min            max            rms");
+        let _ = writeln!(
+            s,
+            "\nD terms [mGal]        min            max            rms"
+        );
         for (k, t) in &self.d_terms_mgal {
-            let _ = writeln!(s, "  {k:<12}{:>14.1} {:>14.1} {:>14.1}", t.min, t.max, t.rms);
+            let _ = writeln!(
+                s,
+                "  {k:<12}{:>14.1} {:>14.1} {:>14.1}",
+                t.min, t.max, t.rms
+            );
         }
         if !self.counts.rejected.is_empty() {
-            let _ = writeln!(s, "\nrejected / flagged: {}", rejection_text(&self.counts.rejected));
+            let _ = writeln!(
+                s,
+                "\nrejected / flagged: {}",
+                rejection_text(&self.counts.rejected)
+            );
         }
         for w in &self.warnings {
             let _ = writeln!(s, "warning: {w}");
@@ -274,14 +364,24 @@ fn row(s: &mut String, name: &str, x: &[f64; 3], sigma: &[Option<f64>; 3], unit:
 
 fn channel_counts(stats: &StreamStats, info: &LogInfo) -> BTreeMap<String, u64> {
     let topic = |id: &u16| info.channels.get(id).map(|c| c.topic.clone());
-    stats.channels.iter().filter_map(|(id, c)| Some((topic(id)?, c.messages))).collect()
+    stats
+        .channels
+        .iter()
+        .filter_map(|(id, c)| Some((topic(id)?, c.messages)))
+        .collect()
 }
 
 fn timing_events(stats: &StreamStats, info: &LogInfo) -> BTreeMap<String, u64> {
     let mut out = BTreeMap::new();
     for (id, c) in &stats.channels {
-        let (Some(t), Some(ch)) = (&c.timing, info.channels.get(id)) else { continue };
-        for (event, n) in [("out_of_order", t.out_of_order), ("duplicate_stamps", t.duplicate_stamps), ("gaps", t.gaps)] {
+        let (Some(t), Some(ch)) = (&c.timing, info.channels.get(id)) else {
+            continue;
+        };
+        for (event, n) in [
+            ("out_of_order", t.out_of_order),
+            ("duplicate_stamps", t.duplicate_stamps),
+            ("gaps", t.gaps),
+        ] {
             if n > 0 {
                 out.insert(format!("{}:{event}", ch.topic), n);
             }
@@ -292,29 +392,45 @@ fn timing_events(stats: &StreamStats, info: &LogInfo) -> BTreeMap<String, u64> {
 
 fn frames(opts: &ReplayOptions, roles: &Roles) -> BTreeMap<String, String> {
     let mut f = BTreeMap::new();
-    let chosen = [Some(&roles.imu), roles.position.as_ref(), roles.velocity.as_ref(), roles.attitude.as_ref()];
+    let chosen = [
+        Some(&roles.imu),
+        roles.position.as_ref(),
+        roles.velocity.as_ref(),
+        roles.attitude.as_ref(),
+    ];
     for c in chosen.into_iter().flatten() {
-        f.insert(c.role.name().to_owned(), c.kind.frame_note(c.role).to_owned());
+        f.insert(
+            c.role.name().to_owned(),
+            c.kind.frame_note(c.role).to_owned(),
+        );
     }
     if roles.attitude.is_none() {
         let platform = match opts.platform {
-            super::Platform::Ned => "none: the IMU's own orientation, else a level platform aligned with NED",
-            super::Platform::Track => "none: the IMU's own orientation, else a level platform along the ground track",
+            super::Platform::Ned => {
+                "none: the IMU's own orientation, else a level platform aligned with NED"
+            }
+            super::Platform::Track => {
+                "none: the IMU's own orientation, else a level platform along the ground track"
+            }
         };
         f.insert("attitude".into(), platform.into());
     }
     f
 }
 
-fn physics_warnings(opts: &ReplayOptions, engine: &Engine<'_>, est: &AlignmentEstimate) -> Vec<String> {
+fn physics_warnings(
+    opts: &ReplayOptions,
+    engine: &Engine<'_>,
+    est: &AlignmentEstimate,
+) -> Vec<String> {
     let mut w = Vec::new();
-    if let Some(m) = scale_mismatch(&engine.result) {
-        if m.abs() > 0.02 {
-            w.push(format!(
-                "measured |f| differs from the expected specific force by {:+.1} %: wrong units or scale?",
-                100.0 * m
-            ));
-        }
+    if let Some(m) = scale_mismatch(&engine.result)
+        && m.abs() > 0.02
+    {
+        w.push(format!(
+            "measured |f| differs from the expected specific force by {:+.1} %: wrong units or scale?",
+            100.0 * m
+        ));
     }
     if opts.states.misalignment && !est.observable[5] {
         w.push("yaw misalignment (about the sensor z axis) is not observable: the log has no horizontal specific force (turns, accelerations); it is held at 0".into());

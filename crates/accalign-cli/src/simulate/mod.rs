@@ -28,8 +28,8 @@ use crate::error::{Error, Result};
 use crate::progress::Progress;
 
 use scenario::Scenario;
-use sensor::{GnssModel, ImuModel};
-use trajectory::Trajectory;
+use sensor::{GnssModel, GnssReading, ImuModel, ImuReading};
+use trajectory::{Trajectory, TruthSample};
 use truth::{ReportInputs, TrajectoryStats, TruthReport};
 use writer::{Format, LogInfo, LogWriter};
 
@@ -49,6 +49,22 @@ pub struct RunNames<'a> {
     pub truth_file: &'a str,
 }
 
+/// Sees every simulated sample as it is written (the Python package collects arrays); both
+/// methods do nothing by default.
+pub trait Observer {
+    /// One IMU sample at `t_ns` (ns since the epoch): the truth and the reading written.
+    fn imu(&mut self, t_ns: u64, truth: &TruthSample, reading: &ImuReading) {
+        let _ = (t_ns, truth, reading);
+    }
+    /// One GNSS epoch at `t_ns`, as written.
+    fn gnss(&mut self, t_ns: u64, reading: &GnssReading) {
+        let _ = (t_ns, reading);
+    }
+}
+
+/// Observes nothing.
+impl Observer for () {}
+
 /// Simulates `scenario` (planned as `traj`) into the MCAP sink `out`, returning the sink and the
 /// truth report.
 /// Errors: a trajectory reaching the poles (exit 65), a write failure (exit 73), Ctrl-C
@@ -60,6 +76,19 @@ pub fn simulate<W: Write + Seek>(
     names: &RunNames<'_>,
     out: W,
     progress: &Progress,
+) -> Result<(W, TruthReport)> {
+    simulate_observed(scenario, traj, format, names, out, progress, &mut ())
+}
+
+/// [`simulate`], also handing every sample to `observer`.
+pub fn simulate_observed<W: Write + Seek>(
+    scenario: &Scenario,
+    traj: &Trajectory,
+    format: Format,
+    names: &RunNames<'_>,
+    out: W,
+    progress: &Progress,
+    observer: &mut dyn Observer,
 ) -> Result<(W, TruthReport)> {
     let rates = scenario.rates;
     let mut imu = ImuModel::new(
@@ -96,12 +125,15 @@ pub fn simulate<W: Write + Seek>(
         let t_ns = scenario.start_time_ns + (k as f64 * period_ns).round() as u64;
         let reading = imu.measure(&truth);
         log.imu(t_ns, &reading)?;
+        observer.imu(t_ns, &truth, &reading);
         if k.is_multiple_of(u64::from(rates.attitude_every)) && format == Format::Ros2 {
             log.attitude(t_ns, &truth.c_bn)?;
             stats.attitude_messages += 1;
         }
         if k.is_multiple_of(u64::from(rates.gnss_every)) {
-            log.gnss(t_ns, &gnss.observe(&truth.nav), &truth)?;
+            let fix = gnss.observe(&truth.nav);
+            log.gnss(t_ns, &fix, &truth)?;
+            observer.gnss(t_ns, &fix);
             stats.gnss_epochs += 1;
         }
         stats.push(&truth, &reading, dt_s);

@@ -910,7 +910,7 @@ impl SegmentFile {
                 coordinated,
                 ramp_s,
             } => {
-                let change = finite("heading_change_deg", heading_change_deg)?;
+                let change = in_range("heading_change_deg", heading_change_deg, -3600.0, 3600.0)?;
                 if change == 0.0 {
                     return Err(ScenarioError::invalid(
                         "heading_change_deg",

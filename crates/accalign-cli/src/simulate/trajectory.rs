@@ -29,7 +29,7 @@ use core::f64::consts::PI;
 
 use super::profile::{Jet, Profile, Swing, Window};
 use super::scenario::{
-    MAX_ABS_LATITUDE_DEG, Scenario, ScenarioError, Segment, Start, TurnTiming, Wave,
+    MAX_ABS_LATITUDE_DEG, MAX_DURATION_S, Scenario, ScenarioError, Segment, Start, TurnTiming, Wave,
 };
 
 /// Default ramp (roll-in, pitch-over, jerk limit) of a motion segment (s).
@@ -144,6 +144,11 @@ impl Trajectory {
             })?;
             t0_s += piece.duration_s;
             pieces.push(piece);
+        }
+        if t0_s > MAX_DURATION_S {
+            return Err(ScenarioError(format!(
+                "the segments last {t0_s} s: at most {MAX_DURATION_S} s (one week) are allowed"
+            )));
         }
         Ok(Self {
             ell,
