@@ -7,20 +7,11 @@ use accalign_core::WGS84;
 use accalign_core::budget::allocation::*;
 use accalign_core::motion::PaperMotion;
 use accalign_core::sensitivity::*;
-use common::{num, vectors};
+use common::{motion_of, num, vectors};
 use proptest::prelude::*;
 use serde_json::Value;
 
 const DEG: f64 = core::f64::consts::PI / 180.0;
-
-fn motion_of(i: &Value) -> PaperMotion {
-    PaperMotion {
-        speed_mps: num(i, "V_mps"),
-        course_rad: num(i, "k_rad"),
-        hddot_mps2: num(i, "hddot_mps2"),
-        ..PaperMotion::default()
-    }
-}
 
 fn case(name: &str) -> Value {
     let all = vectors()["D_sensitivities"].as_array().unwrap().clone();

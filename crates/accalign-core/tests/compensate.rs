@@ -6,23 +6,10 @@ mod common;
 use accalign_core::compensate::Compensator;
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
 use accalign_core::gravity::{Deflection, GravityModel, normal_gravity_mps2};
-use accalign_core::motion::{NavState, PaperMotion, coriolis_ned, d_exact};
-use common::{assert_close, num, vectors};
+use accalign_core::motion::{NavState, coriolis_ned, d_exact};
+use common::{assert_close, num, state_of, vectors};
 use proptest::prelude::*;
 use serde_json::Value;
-
-fn state_of(case: &Value) -> NavState {
-    let i = &case["inputs"];
-    let m = PaperMotion {
-        speed_mps: num(i, "V_mps"),
-        course_rad: num(i, "k_rad"),
-        hdot_mps: num(i, "hdot_mps"),
-        speed_rate_mps2: num(i, "Vdot_mps2"),
-        course_rate_radps: num(i, "kdot_radps"),
-        hddot_mps2: num(i, "hddot_mps2"),
-    };
-    NavState::from_paper(num(i, "lat_rad"), num(i, "lon_rad"), num(i, "h_m"), &m)
-}
 
 fn neu_to_ned(v: &Value) -> Vector<Ned> {
     let c = |i: usize| v[i].as_f64().expect("number");

@@ -6,22 +6,8 @@ use accalign_core::gravity::{Deflection, gravity_ned};
 use accalign_core::motion::specific_force_ned;
 use accalign_core::motion::{DTerms, NavState, PaperMotion, d_exact};
 use accalign_core::{Vector, WGS84};
-use common::{CLOSED_FORM_TOL, assert_close, num, vectors};
+use common::{CLOSED_FORM_TOL, assert_close, num, state_of, vectors};
 use proptest::prelude::*;
-use serde_json::Value;
-
-fn state_of(case: &Value) -> NavState {
-    let i = &case["inputs"];
-    let m = PaperMotion {
-        speed_mps: num(i, "V_mps"),
-        course_rad: num(i, "k_rad"),
-        hdot_mps: num(i, "hdot_mps"),
-        speed_rate_mps2: num(i, "Vdot_mps2"),
-        course_rate_radps: num(i, "kdot_radps"),
-        hddot_mps2: num(i, "hddot_mps2"),
-    };
-    NavState::from_paper(num(i, "lat_rad"), num(i, "lon_rad"), num(i, "h_m"), &m)
-}
 
 #[test]
 fn exact_d_terms_match_every_case() {

@@ -5,24 +5,11 @@ mod common;
 
 use accalign_core::WGS84;
 use accalign_core::motion::*;
-use common::{CLOSED_FORM_TOL, assert_close, num, vectors};
+use common::{CLOSED_FORM_TOL, assert_close, num, state_of, vectors};
 use serde_json::Value;
 
 fn cases() -> Vec<Value> {
     vectors()["D_terms"].as_array().unwrap().clone()
-}
-
-fn state_of(case: &Value) -> NavState {
-    let i = &case["inputs"];
-    let m = PaperMotion {
-        speed_mps: num(i, "V_mps"),
-        course_rad: num(i, "k_rad"),
-        hdot_mps: num(i, "hdot_mps"),
-        speed_rate_mps2: num(i, "Vdot_mps2"),
-        course_rate_radps: num(i, "kdot_radps"),
-        hddot_mps2: num(i, "hddot_mps2"),
-    };
-    NavState::from_paper(num(i, "lat_rad"), num(i, "lon_rad"), num(i, "h_m"), &m)
 }
 
 fn name(case: &Value) -> &str {

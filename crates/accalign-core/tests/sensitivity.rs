@@ -7,9 +7,8 @@ use accalign_core::gravity::{height_term_linear_mps2, height_term_mps2};
 use accalign_core::motion::{DModel, DTerms, NavState, PaperMotion};
 use accalign_core::sensitivity::*;
 use accalign_core::{Ellipsoid, WGS84};
-use common::{num, vectors};
+use common::{motion_of, num, vectors};
 use proptest::prelude::*;
-use serde_json::Value;
 
 /// |got − want| ≤ rel·|want|, or ≤ 1e-15 absolute where the spec has an exact zero.
 #[track_caller]
@@ -22,18 +21,6 @@ fn assert_rel(what: &str, got: f64, want: f64, rel: f64) -> f64 {
     };
     assert!(ok, "{what}: got {got:e}, want {want:e} (diff {err:e})");
     if want == 0.0 { 0.0 } else { err / want.abs() }
-}
-
-fn motion_of(i: &Value) -> PaperMotion {
-    let opt = |key: &str| i[key].as_f64().unwrap_or(0.0);
-    PaperMotion {
-        speed_mps: num(i, "V_mps"),
-        course_rad: num(i, "k_rad"),
-        hdot_mps: opt("hdot_mps"),
-        speed_rate_mps2: opt("Vdot_mps2"),
-        course_rate_radps: opt("kdot_radps"),
-        hddot_mps2: num(i, "hddot_mps2"),
-    }
 }
 
 /// The six D partials of a JSON block with keys `dD_dV_per_s`, ... `dD_dhddot`.

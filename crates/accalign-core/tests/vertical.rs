@@ -10,14 +10,14 @@ mod common;
 use accalign_core::WGS84;
 use accalign_core::frames::{Ned, Vector};
 use accalign_core::gravity::{Deflection, height_term_linear_mps2, somigliana_mps2};
-use accalign_core::motion::{DTerms, NavState, PaperMotion, d_exact};
+use accalign_core::motion::{DTerms, NavState, d_exact};
 use accalign_core::vertical::{
     VerticalError, apparent_vertical_angle_rad, apparent_vertical_angle_small_over_g_rad,
     apparent_vertical_angle_small_rad, gamma_general_mps2, gamma_great_circle_mps2, gamma_mps2,
     gamma_second_order_mps2, horizontal_force_great_circle_mps2, is_negligible,
     max_tilt_great_circle_rad, max_tilt_rad, paper_eq1_angle_legacy_rad, tilt_ned,
 };
-use common::{CLOSED_FORM_TOL, assert_close, num, vectors};
+use common::{CLOSED_FORM_TOL, assert_close, num, state_of, vectors};
 use core::f64::consts::FRAC_PI_2;
 use serde_json::Value;
 
@@ -192,19 +192,6 @@ fn d_case(name: &str) -> Value {
     all.into_iter()
         .find(|c| c["name"] == name)
         .unwrap_or_else(|| panic!("no D_terms case {name}"))
-}
-
-fn state_of(case: &Value) -> NavState {
-    let i = &case["inputs"];
-    let m = PaperMotion {
-        speed_mps: num(i, "V_mps"),
-        course_rad: num(i, "k_rad"),
-        hdot_mps: num(i, "hdot_mps"),
-        speed_rate_mps2: num(i, "Vdot_mps2"),
-        course_rate_radps: num(i, "kdot_radps"),
-        hddot_mps2: num(i, "hddot_mps2"),
-    };
-    NavState::from_paper(num(i, "lat_rad"), num(i, "lon_rad"), num(i, "h_m"), &m)
 }
 
 #[test]

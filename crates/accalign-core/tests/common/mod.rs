@@ -2,6 +2,7 @@
 
 #![allow(dead_code)]
 
+use accalign_core::motion::{NavState, PaperMotion};
 use serde_json::Value;
 
 /// Closed-form tolerance of the spec (theory §11): 1e-12 m/s² absolute or 1e-12 relative.
@@ -27,4 +28,28 @@ pub fn assert_close(what: &str, got: f64, want: f64, tol: f64) {
         err <= tol || err <= tol * want.abs(),
         "{what}: got {got:e}, want {want:e} (diff {err:e}, tol {tol:e})"
     );
+}
+
+/// The paper's motion parameters of a JSON `inputs` block; absent rates count as zero.
+pub fn motion_of(i: &Value) -> PaperMotion {
+    let opt = |key: &str| i[key].as_f64().unwrap_or(0.0);
+    PaperMotion {
+        speed_mps: num(i, "V_mps"),
+        course_rad: num(i, "k_rad"),
+        hdot_mps: opt("hdot_mps"),
+        speed_rate_mps2: opt("Vdot_mps2"),
+        course_rate_radps: opt("kdot_radps"),
+        hddot_mps2: num(i, "hddot_mps2"),
+    }
+}
+
+/// The navigation state of a `D_terms` case.
+pub fn state_of(case: &Value) -> NavState {
+    let i = &case["inputs"];
+    NavState::from_paper(
+        num(i, "lat_rad"),
+        num(i, "lon_rad"),
+        num(i, "h_m"),
+        &motion_of(i),
+    )
 }
