@@ -42,6 +42,16 @@ pub enum Command {
     /// Simulate an IMU + GNSS log with known truth from a scenario file (TOML).
     #[command(long_about = crate::commands::simulate::SIMULATE_ABOUT)]
     Simulate(crate::commands::simulate::SimulateArgs),
+    /// Calibrate a triad from a static session (MCAP, PSINS or CSV): static poses, leveling,
+    /// two-position and multi-position calibration (bias, scale factors, non-orthogonality).
+    #[command(long_about = crate::commands::calibrate::CALIBRATE_ABOUT)]
+    Calibrate(crate::commands::calibrate::CalibrateArgs),
+    /// Apply a calibration file to the IMU channel of an MCAP log (all channels copied).
+    #[command(long_about = crate::commands::apply::APPLY_ABOUT)]
+    Apply(crate::commands::apply::ApplyArgs),
+    /// Error budgets: triad direction error, motion-term allowed errors, horizontal-force tilt.
+    #[command(long_about = crate::commands::budget::BUDGET_ABOUT)]
+    Budget(crate::commands::budget::BudgetArgs),
 }
 
 const INSPECT_ABOUT: &str = "\

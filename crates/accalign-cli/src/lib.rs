@@ -19,10 +19,14 @@
 //! | [`replay`] | the replay engine: navigation at IMU stamps, compensation, estimation, output |
 //! | [`interrupt`] | Ctrl-C handling (exit 130, no partial output) |
 //! | [`simulate`] | scenario files, trajectory on WGS-84, sensor models, simulated MCAP + truth JSON |
+//! | [`readers`] | PSINS and CSV IMU text files |
+//! | [`calibration`] | static poses, leveling, two-position calibration, the calibration file |
+//! | [`units`] | quantities with unit suffixes on the command line |
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod calibration;
 pub mod cli;
 pub mod commands;
 pub mod error;
@@ -31,10 +35,12 @@ pub mod input;
 pub mod interrupt;
 pub mod msg;
 pub mod progress;
+pub mod readers;
 pub mod replay;
 pub mod schemas;
 pub mod simulate;
 pub mod statics;
+pub mod units;
 
 pub use error::{Error, ExitClass, Result};
 
@@ -47,5 +53,8 @@ pub fn run(cli: cli::Cli) -> Result<()> {
         cli::Command::Inspect(args) => commands::inspect::run(&ctx, &args),
         cli::Command::Replay(args) => commands::replay::run(&ctx, &args),
         cli::Command::Simulate(args) => commands::simulate::run(&ctx, &args),
+        cli::Command::Calibrate(args) => commands::calibrate::run(&ctx, &args),
+        cli::Command::Apply(args) => commands::apply::run(&ctx, &args),
+        cli::Command::Budget(args) => commands::budget::run(&ctx, &args),
     }
 }

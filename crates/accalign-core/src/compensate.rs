@@ -21,9 +21,9 @@
 
 use crate::earth::Ellipsoid;
 use crate::frames::{Body, Ned, Rotation, Vector};
-use crate::gravity::{Deflection, GravityModel};
+use crate::gravity::{Deflection, GravityCache, GravityModel};
 use crate::math::acos;
-use crate::motion::{DModel, DTerms, NavState, coriolis_ned, eotvos_exact_mps2};
+use crate::motion::{DModel, DTerms, NavState, Site, coriolis_ned, eotvos_exact_mps2};
 use crate::vertical::{Tilt, gamma_mps2, tilt_ned};
 
 /// One compensated sample. Vectors in the triad's body axes are `Vector<Body>`; all in m/s²
@@ -114,11 +114,57 @@ impl Compensator {
         state: &NavState,
         f_meas: &Vector<Body>,
     ) -> Compensated {
+        self.compensate_with_gravity(c_bn, state, f_meas, self.gravity(state))
+    }
+
+    /// [`Self::compensate`] with the normal gravity from `cache`
+    /// ([`GravityCache`]: the exact value every few metres, a first-order expansion between):
+    /// every output within 1e-12 m/s² of [`Self::compensate`], at a fraction of the cost when
+    /// consecutive samples are close together, as those of a stream are. Keep one cache per
+    /// stream.
+    pub fn compensate_cached(
+        &self,
+        cache: &mut GravityCache,
+        c_bn: &Rotation<Body, Ned>,
+        state: &NavState,
+        f_meas: &Vector<Body>,
+    ) -> Compensated {
+        let g_ned = cache.gravity_ned(
+            self.gravity_model,
+            &self.ellipsoid,
+            state.lat_rad,
+            state.h_m,
+            self.deflection,
+        );
+        self.compensate_with_gravity(c_bn, state, f_meas, g_ned)
+    }
+
+    #[inline]
+    fn compensate_with_gravity(
+        &self,
+        c_bn: &Rotation<Body, Ned>,
+        state: &NavState,
+        f_meas: &Vector<Body>,
+        g_ned: Vector<Ned>,
+    ) -> Compensated {
         let c_nb = c_bn.inverse();
-        let d_ned = self.d_ned(state);
-        let g_ned = self.gravity(state);
+        let ell = &self.ellipsoid;
+        // The exact model shares sin φ, cos φ and the radii among D, Coriolis and Eötvös.
+        let (d_ned, coriolis, eotvos) = if self.model == DModel::Exact {
+            let site = Site::new(ell, state);
+            (
+                site.d_exact(ell, state),
+                site.coriolis(ell, state),
+                site.eotvos(ell, state),
+            )
+        } else {
+            (
+                self.d_ned(state),
+                coriolis_ned(ell, state),
+                eotvos_exact_mps2(ell, state),
+            )
+        };
         let f_comp = *f_meas - c_nb * d_ned;
-        let coriolis = coriolis_ned(&self.ellipsoid, state);
         let f_raw_ned = *c_bn * *f_meas;
         let body_down = c_bn.matrix()[(2, 2)].clamp(-1.0, 1.0);
         Compensated {
@@ -127,7 +173,7 @@ impl Compensator {
             expected_mps2: c_nb * (d_ned - g_ned),
             d_ned_mps2: d_ned,
             d_terms: DTerms::from_ned(&d_ned),
-            eotvos_mps2: eotvos_exact_mps2(&self.ellipsoid, state),
+            eotvos_mps2: eotvos,
             gravity_ned_mps2: g_ned,
             normal_gravity_mps2: g_ned.down(),
             tilt_raw: tilt_ned(&f_raw_ned).unwrap_or_default(),

@@ -78,7 +78,12 @@ impl Ellipsoid {
 
     /// Meridian and prime-vertical radii `M`, `N` at geodetic latitude `lat_rad` (theory §6.1).
     pub fn radii(&self, lat_rad: f64) -> Radii {
-        let s = sin(lat_rad);
+        self.radii_from_sin(sin(lat_rad))
+    }
+
+    /// [`Self::radii`] from `s = sin φ`, for callers that already have it.
+    #[inline]
+    pub(crate) fn radii_from_sin(&self, s: f64) -> Radii {
         let w2 = 1.0 - self.e2() * s * s;
         let n = self.a_m / sqrt(w2);
         Radii {

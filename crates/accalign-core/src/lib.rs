@@ -14,6 +14,7 @@
 //! | [`budget`] | allowed-error allocation (§8), triad direction error σ(γ) (§4) | §4, §8 |
 //! | [`sensor`] | single-axis model, triad error model | §1, contract §3 |
 //! | [`calibration`] | two-position calibration, null-orientation accuracy | §2 |
+//! | `calibration_multi` (std) | multi-position calibration: bias, scale factors, non-orthogonality from static poses, bounded Gauss–Newton | contract §3 |
 //! | [`vertical`] | apparent-vertical angle θ, Γ | §3, §7 |
 //! | [`alignment`] | bias, misalignment, scale estimation from compensated readings | §9, contract §3, §5 |
 //! | [`compensate`] | streaming compensator | §9, contract §1 |
@@ -28,6 +29,8 @@
 pub mod alignment;
 pub mod budget;
 pub mod calibration;
+#[cfg(feature = "std")]
+pub mod calibration_multi;
 pub mod compensate;
 pub mod earth;
 pub mod frames;

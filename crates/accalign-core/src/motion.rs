@@ -212,8 +212,65 @@ pub fn coriolis_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
 /// `D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n` (m/s²), the inertial acceleration minus that
 /// of an Earth-fixed point at the same place. Zero at rest.
 pub fn d_exact(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
-    let (rm, rn) = radii_at_height_m(ell, state.lat_rad, state.h_m);
-    d_with_radii(ell, state, rm, rn)
+    Site::new(ell, state).d_exact(ell, state)
+}
+
+/// What the exact terms of one sample share: `sin φ`, `cos φ` and the radii `M + h`, `N + h`,
+/// computed once (one `sin`, one `cos`, one `sqrt`) for [`d_exact`], [`coriolis_ned`] and
+/// [`eotvos_exact_mps2`] together.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Site {
+    sin_lat: f64,
+    cos_lat: f64,
+    rm: f64,
+    rn: f64,
+}
+
+impl Site {
+    #[inline]
+    pub(crate) fn new(ell: &Ellipsoid, state: &NavState) -> Self {
+        let (sin_lat, cos_lat) = (sin(state.lat_rad), cos(state.lat_rad));
+        let r = ell.radii_from_sin(sin_lat);
+        Self {
+            sin_lat,
+            cos_lat,
+            rm: r.meridian_m + state.h_m,
+            rn: r.prime_vertical_m + state.h_m,
+        }
+    }
+
+    /// `2 Ω_ie^n` (rad/s).
+    #[inline]
+    fn twice_earth_rate(&self, ell: &Ellipsoid) -> Vector<Ned> {
+        let w = ell.omega_radps;
+        Vector::new(w * self.cos_lat, 0.0, -w * self.sin_lat) * 2.0
+    }
+
+    /// [`d_exact`]; `tan φ` as `sin φ / cos φ`.
+    #[inline]
+    pub(crate) fn d_exact(&self, ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
+        let v = &state.v_ned_mps;
+        let transport = Vector::new(
+            v.east() / self.rn,
+            -v.north() / self.rm,
+            -v.east() * (self.sin_lat / self.cos_lat) / self.rn,
+        );
+        let w = self.twice_earth_rate(ell) + transport;
+        state.a_ned_mps2 + w.cross(v)
+    }
+
+    /// [`coriolis_ned`].
+    #[inline]
+    pub(crate) fn coriolis(&self, ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
+        self.twice_earth_rate(ell).cross(&state.v_ned_mps)
+    }
+
+    /// [`eotvos_exact_mps2`].
+    #[inline]
+    pub(crate) fn eotvos(&self, ell: &Ellipsoid, state: &NavState) -> f64 {
+        let (vn, ve) = (state.v_ned_mps.north(), state.v_ned_mps.east());
+        vn * vn / self.rm + ve * ve / self.rn + 2.0 * ell.omega_radps * ve * self.cos_lat
+    }
 }
 
 /// The acceleration relative to the Earth `a_rel^n = D^n − 2 Ω_ie^n × v^n` (m/s²)
@@ -314,9 +371,7 @@ pub fn d_paper_spherical(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
 /// The exact Eötvös correction (m/s²) (theory §6.3 "Relation to the Eötvös correction"):
 /// `E = V_N²/(M+h) + V_E²/(N+h) + 2 Ω V_E cos φ`, so that `D = ḧ − E` exactly.
 pub fn eotvos_exact_mps2(ell: &Ellipsoid, state: &NavState) -> f64 {
-    let (rm, rn) = radii_at_height_m(ell, state.lat_rad, state.h_m);
-    let (vn, ve) = (state.v_ned_mps.north(), state.v_ned_mps.east());
-    vn * vn / rm + ve * ve / rn + 2.0 * ell.omega_radps * ve * cos(state.lat_rad)
+    Site::new(ell, state).eotvos(ell, state)
 }
 
 /// Harlan's (1968) eq. 17 Eötvös correction (m/s²), first order in the flattening `e`,

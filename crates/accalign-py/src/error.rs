@@ -1,7 +1,15 @@
-//! The one place where errors of `accalign-core`, and inputs the bindings reject, become Python
-//! exceptions: every one of them is a `ValueError` whose message names the argument (and, in
-//! vectorised calls, the sample) it is about.
+//! The one place where errors become Python exceptions.
+//!
+//! * Errors of `accalign-core`, and inputs the bindings reject, are a `ValueError` whose
+//!   message names the argument (and, in vectorised calls, the sample) it is about
+//!   ([`CoreError`]).
+//! * Errors of the command-line tool's replay and simulator (`accalign-cli`) follow its exit
+//!   classes (contract §6) in [`cli_error`]: 66 `FileNotFoundError`, 65 and 2 `ValueError`, 3
+//!   [`ChannelError`] (a `ValueError`), 73 `OSError` (`FileExistsError` for an existing output
+//!   without `force`), 130 `KeyboardInterrupt`, 1 `RuntimeError`. The message is the CLI's
+//!   `error: …` line without the prefix.
 
+use accalign_cli::ExitClass;
 use accalign_core::budget::allocation::AllocationError;
 use accalign_core::budget::triad::TriadError;
 use accalign_core::calibration::CalibrationError;
@@ -9,7 +17,40 @@ use accalign_core::sensor::{InvalidInput, SensorError};
 use accalign_core::solve::SolveError;
 use accalign_core::vertical::VerticalError;
 use pyo3::PyErr;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{
+    PyFileExistsError, PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyRuntimeError,
+    PyValueError,
+};
+
+pyo3::create_exception!(
+    accalign,
+    ChannelError,
+    PyValueError,
+    "A channel the replay needs (IMU, position, ...) is missing from the log or ambiguous \
+     (exit code 3 of the command-line tool); name it with the *_topic arguments."
+);
+
+/// How the tool refuses to replace an existing output (`AtomicOutput::create`), and the Python
+/// spelling of its advice.
+const EXISTS_CLI: &str = ": exists (use --force to overwrite)";
+const EXISTS_PY: &str = ": exists (pass force=True to overwrite)";
+
+/// An error of the command-line tool's library as the Python exception of its exit class (an
+/// existing output that is not to be replaced: `FileExistsError`, an `OSError`).
+pub fn cli_error(e: accalign_cli::Error) -> PyErr {
+    let message = e.message().to_owned();
+    match e.class() {
+        ExitClass::NoInput => PyFileNotFoundError::new_err(message),
+        ExitClass::DataError | ExitClass::Usage => PyValueError::new_err(message),
+        ExitClass::Channel => ChannelError::new_err(message),
+        ExitClass::CantCreate => match message.strip_suffix(EXISTS_CLI) {
+            Some(path) => PyFileExistsError::new_err(format!("{path}{EXISTS_PY}")),
+            None => PyOSError::new_err(message),
+        },
+        ExitClass::Interrupted => PyKeyboardInterrupt::new_err(message),
+        _ => PyRuntimeError::new_err(message),
+    }
+}
 
 /// An error of the core, or a rejected input, as the text of a Python `ValueError`.
 #[derive(Clone, Debug, PartialEq, Eq)]

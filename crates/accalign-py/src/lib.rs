@@ -8,7 +8,10 @@
 //!   the core and returns arrays ([`convert::map_rows`], which releases the GIL while it loops),
 //! * wraps the core's streaming [`accalign_core::compensate::Compensator`] and
 //!   [`accalign_core::alignment::AlignmentAccumulator`] as Python classes,
-//! * maps every core error to a Python `ValueError` in one place ([`error`]).
+//! * runs the command-line tool's replay engine and simulator (`accalign-cli`) and returns
+//!   their results as arrays ([`io`]),
+//! * maps every core error to a Python `ValueError`, and every error of the tool to the
+//!   exception of its exit class, in one place ([`error`]).
 //!
 //! | module | content |
 //! | --- | --- |
@@ -16,7 +19,8 @@
 //! | [`compensate`] | `Compensator` |
 //! | [`alignment`] | `AlignmentEstimator` |
 //! | [`convert`] | argument arrays ↔ core types, option names, attitude checks, the sample loop |
-//! | [`error`] | core errors → `ValueError` |
+//! | [`io`] | `replay` and `simulate` (MCAP logs, through `accalign-cli`) |
+//! | [`error`] | core errors → `ValueError`; tool errors → the exception of their exit class |
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -26,6 +30,7 @@ pub mod compensate;
 pub mod convert;
 pub mod error;
 pub mod functions;
+pub mod io;
 
 use pyo3::prelude::*;
 
@@ -37,12 +42,16 @@ mod _accalign {
     #[pymodule_export]
     use crate::compensate::PyCompensator;
     #[pymodule_export]
+    use crate::error::ChannelError;
+    #[pymodule_export]
     use crate::functions::{
         allocate, d_terms, eotvos, gamma, gamma_great_circle, gamma_second_order, gravity_vector,
         max_tilt, ned_to_paper, normal_gravity, orientation_function, paper_to_ned, radii,
         sensitivities, sigma_triad, specific_force, theta, tilt, two_position, two_position_sigma,
         worst_case_sensitivities,
     };
+    #[pymodule_export]
+    use crate::io::{replay, simulate};
 
     use super::*;
 

@@ -5,6 +5,7 @@ with bounds."""
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -73,7 +74,11 @@ def test_bounded_solve_and_scale_factors():
     wide = est.estimate(bounds={"max_bias_mps2": 1.0, "max_misalignment_rad": 0.1})
     assert np.allclose(wide["misalignment_rad"], free["misalignment_rad"], atol=1e-7)
     tight = est.estimate(bounds={"max_misalignment_rad": 1e-3, "max_bias_mps2": 1.0})
-    assert "misalignment_rad[2]:upper" in tight["active_bounds"]
+    # The replay summary's names (crates/accalign-cli/src/replay/summary.rs STATE_NAMES).
+    assert "misalignment_z:upper" in tight["active_bounds"]
+    assert all(
+        re.fullmatch(r"(bias|misalignment|scale_factor)_[xyz]:(upper|lower)", a) for a in tight["active_bounds"]
+    ), tight["active_bounds"]
     assert abs(tight["misalignment_rad"][2] - 1e-3) < 1e-8
     with pytest.raises(ValueError, match="max_bias_mps2 must be >= 0"):
         est.estimate(bounds={"max_bias_mps2": -1.0})
@@ -83,6 +88,8 @@ def test_bounded_solve_and_scale_factors():
     with_scale.push(f_meas - f_true, f_true)
     e = with_scale.estimate()
     assert e["scale_factor_error"].shape == (3,) and "scale_factor" in e["observable"]
+    bounded = with_scale.estimate(bounds={"max_scale_factor_error": 1e-6, "max_bias_mps2": 1.0, "max_misalignment_rad": 0.1})
+    assert any(a.startswith("scale_factor_") for a in bounded["active_bounds"]), bounded["active_bounds"]
 
 
 def test_merge_reset_and_errors():

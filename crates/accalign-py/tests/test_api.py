@@ -41,6 +41,8 @@ def test_stubs_match_the_native_module():
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
             cls = getattr(_accalign, node.name)
+            if issubclass(cls, BaseException):
+                continue  # an exception class: its attributes are BaseException's
             stub_methods = {f.name for f in node.body if isinstance(f, ast.FunctionDef)} - {"__new__"}
             real = {n for n in dir(cls) if not n.startswith("_")}
             assert stub_methods == real, (node.name, stub_methods ^ real)

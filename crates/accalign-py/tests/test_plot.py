@@ -1,4 +1,5 @@
-"""accalign.plot draws a replay result (documented dict layout) into a valid PNG."""
+"""accalign.plot draws a replay result (the dict of accalign.replay, documented layout) into a
+valid PNG; test_io.py plots a real replay."""
 
 from __future__ import annotations
 
@@ -24,13 +25,13 @@ def synthetic_result(n=600, m=60):
     sigma = np.stack([1e-3 / np.sqrt(1 + ta)] * 3, axis=-1)
     sigma[:5, 2] = np.nan  # not yet observable
     return {
-        "t": t,
-        "d_terms": {"D1": d.D1, "D2": d.D2, "D": d.D},
+        "t": 1.7e9 + t,  # like a replay: seconds since the Unix epoch
+        "d_terms_mps2": np.stack([d.D1, d.D2, d.D], axis=-1),
         "vertical_compensated_mps2": gamma + 1e-5 * np.sin(t / 7),
         "normal_gravity_mps2": gamma,
         "theta_rad": np.hypot(d.D1, d.D2) / gamma,
         "theta_comp_rad": 1e-5 * np.ones(n),
-        "alignment": {"t": ta, "misalignment_rad": mu, "misalignment_sigma_rad": sigma},
+        "alignment": {"t": 1.7e9 + ta, "misalignment_rad": mu, "misalignment_sigma_rad": sigma},
     }
 
 
@@ -49,7 +50,8 @@ def test_minimal_result_without_optional_keys(tmp_path):
     r = synthetic_result()
     for key in ("alignment", "normal_gravity_mps2", "theta_comp_rad"):
         del r[key]
-    r["d_terms"] = accalign.DTerms(**r["d_terms"])  # a DTerms works as the mapping
+    d = r["d_terms_mps2"]
+    r["d_terms_mps2"] = accalign.DTerms(D1=d[:, 0], D2=d[:, 1], D=d[:, 2])  # a DTerms works too
     out = tmp_path / "minimal.png"
     plot_replay(r, out)
     data = out.read_bytes()
@@ -64,6 +66,7 @@ def test_result_from_a_compensation_run(tmp_path):
     c_bn = np.broadcast_to(np.eye(3), (n, 3, 3))
     f = comp.expected_reading(c_bn, state) + 1e-4
     r = replay_result_from_compensated(t, comp.compensate(c_bn, state, f), c_bn)
+    assert r["d_terms_mps2"].shape == (n, 3)
     assert np.allclose(r["vertical_compensated_mps2"], r["normal_gravity_mps2"] - 1e-4, atol=1e-9)
     out = tmp_path / "run.png"
     plot_replay(r, out)
@@ -82,4 +85,8 @@ def test_layout_errors(tmp_path):
     r = synthetic_result()
     r["alignment"]["misalignment_rad"] = r["alignment"]["misalignment_rad"][:, :2]
     with pytest.raises(ValueError, match=r"must have shape \(N, 3\)"):
+        plot_replay(r, tmp_path / "x.png")
+    r = synthetic_result()
+    r["d_terms_mps2"] = r["d_terms_mps2"][:, :2]
+    with pytest.raises(ValueError, match=r"result\['d_terms_mps2'\] must have shape \(N, 3\)"):
         plot_replay(r, tmp_path / "x.png")

@@ -1,5 +1,8 @@
 //! One module per subcommand; each has `run(ctx, args)`.
 
+pub mod apply;
+pub mod budget;
+pub mod calibrate;
 pub mod inspect;
 pub mod replay;
 pub mod simulate;

@@ -77,13 +77,25 @@ pub fn decode<T: DeserializeOwned>(data: &[u8]) -> Result<T, DecodeError> {
 
 /// Encodes `value` as a CDR message with the encapsulation header of `order`.
 pub fn encode<T: Serialize>(value: &T, order: Endianness) -> Result<Vec<u8>, EncodeError> {
-    let body = match order {
-        Endianness::Little => cdr_encoding::to_vec::<T, byteorder::LittleEndian>(value),
-        Endianness::Big => cdr_encoding::to_vec::<T, byteorder::BigEndian>(value),
-    }
-    .map_err(|e| EncodeError(e.to_string()))?;
-    let mut out = Vec::with_capacity(body.len() + 4);
-    out.extend_from_slice(&order.header());
-    out.extend_from_slice(&body);
+    let mut out = Vec::new();
+    encode_into(value, order, &mut out)?;
     Ok(out)
+}
+
+/// [`encode`] into `out` (cleared first), so that a caller encoding many messages reuses
+/// one buffer. Alignment is counted from the first byte after the header, as in [`encode`].
+pub fn encode_into<T: Serialize>(
+    value: &T,
+    order: Endianness,
+    out: &mut Vec<u8>,
+) -> Result<(), EncodeError> {
+    out.clear();
+    out.extend_from_slice(&order.header());
+    match order {
+        Endianness::Little => {
+            cdr_encoding::to_writer::<T, byteorder::LittleEndian, _>(&mut *out, value)
+        }
+        Endianness::Big => cdr_encoding::to_writer::<T, byteorder::BigEndian, _>(&mut *out, value),
+    }
+    .map_err(|e| EncodeError(e.to_string()))
 }

@@ -30,6 +30,11 @@ pub trait RosMessage: Serialize + DeserializeOwned {
     fn encode(&self) -> Result<Vec<u8>, EncodeError> {
         cdr::encode(self, Endianness::Little)
     }
+
+    /// [`Self::encode`] into `out` (cleared first), reusing its allocation.
+    fn encode_into(&self, out: &mut Vec<u8>) -> Result<(), EncodeError> {
+        cdr::encode_into(self, Endianness::Little, out)
+    }
 }
 
 /// `builtin_interfaces/msg/Time`: seconds and nanoseconds since the Unix epoch (or the

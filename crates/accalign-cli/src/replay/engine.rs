@@ -6,6 +6,7 @@ use std::collections::{BTreeMap, VecDeque};
 use accalign_core::alignment::{AlignmentAccumulator, AlignmentEstimate, BatchScores};
 use accalign_core::compensate::{Compensated, Compensator};
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::gravity::GravityCache;
 use accalign_core::motion::NavState;
 use accalign_core::vertical::horizontal_specific_force_mps2;
 
@@ -115,6 +116,8 @@ pub struct Engine<'a> {
     opts: &'a ReplayOptions,
     roles: &'a Roles,
     comp: Compensator,
+    /// Normal gravity evaluated exactly every few hundred metres (within 1e-12 m/s²).
+    gravity: GravityCache,
     track: NavTrack,
     attitudes: AttitudeSeries,
     pending: VecDeque<(ImuSample, LogMessage)>,
@@ -143,6 +146,7 @@ impl<'a> Engine<'a> {
             opts,
             roles,
             comp,
+            gravity: GravityCache::new(),
             track: NavTrack::default(),
             attitudes: AttitudeSeries::default(),
             pending: VecDeque::new(),
@@ -331,7 +335,9 @@ impl<'a> Engine<'a> {
     ) -> Result<()> {
         let t = imu.time.time_ns;
         let f = imu.specific_force_mps2;
-        let out = self.comp.compensate(&c_bn, &state, &f);
+        let out = self
+            .comp
+            .compensate_cached(&mut self.gravity, &c_bn, &state, &f);
         let expected = out.expected_mps2;
         self.result.accumulator.push(&(f - expected), &expected);
         self.track_correlation(t, &(f - expected), &expected);

@@ -211,25 +211,44 @@ fn quadratic_fit<'a>(
         }
     }
     let n = distinct_stamps(samples).min(N);
-    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| m[i + j]);
-    let lu = a.lu();
-    let coef = |k: usize| -> [f64; 3] {
-        let b = nalgebra::DVector::from_fn(n, |i, _| r[i][k]);
-        let c = lu
-            .solve(&b)
-            .unwrap_or_else(|| nalgebra::DVector::from_element(1, b[0] / m[0].max(1.0)));
-        [
-            c[0],
-            c.get(1).copied().unwrap_or(0.0),
-            2.0 * c.get(2).copied().unwrap_or(0.0),
-        ]
+    // Fixed-size matrices of the degree in use (no allocation per IMU sample); nalgebra's LU
+    // is the same code for fixed and dynamic sizes.
+    let c: [[f64; 3]; 3] = match n {
+        4 => solve_normal_equations::<4>(&m, &r),
+        3 => solve_normal_equations::<3>(&m, &r),
+        2 => solve_normal_equations::<2>(&m, &r),
+        1 => solve_normal_equations::<1>(&m, &r),
+        _ => [[0.0; 3]; 3], // no sample in the window: no rate (the value is interpolated)
     };
-    let c: [[f64; 3]; 3] = core::array::from_fn(coef);
     Fit3 {
         value: core::array::from_fn(|k| c[k][0]),
         d1: core::array::from_fn(|k| c[k][1]),
         d2: core::array::from_fn(|k| c[k][2]),
     }
+}
+
+/// The first `K` normal equations `Σ_j m[i+j] c_j = r[i]` solved for each of the three
+/// components: `[c0, c1, 2 c2]` per component (missing coefficients 0). A singular system
+/// falls back to the mean value `r[0] / max(m[0], 1)`.
+fn solve_normal_equations<const K: usize>(
+    m: &[f64; 2 * FIT_DEGREE + 1],
+    r: &[[f64; 3]; FIT_DEGREE + 1],
+) -> [[f64; 3]; 3]
+where
+    nalgebra::Const<K>: nalgebra::DimMin<nalgebra::Const<K>, Output = nalgebra::Const<K>>,
+{
+    let lu = nalgebra::SMatrix::<f64, K, K>::from_fn(|i, j| m[i + j]).lu();
+    core::array::from_fn(|k| {
+        let b = nalgebra::SVector::<f64, K>::from_fn(|i, _| r[i][k]);
+        match lu.solve(&b) {
+            Some(c) => [
+                c[0],
+                c.get(1).copied().unwrap_or(0.0),
+                2.0 * c.get(2).copied().unwrap_or(0.0),
+            ],
+            None => [b[0] / m[0].max(1.0), 0.0, 0.0],
+        }
+    })
 }
 
 fn distinct_stamps<'a>(samples: impl Iterator<Item = &'a (TimeNs, [f64; 3])>) -> usize {

@@ -39,7 +39,15 @@ pub const VERTICAL: &str = "/accalign/vertical";
 /// Topic of the running alignment estimate.
 pub const ALIGNMENT: &str = "/accalign/alignment";
 
-/// Writes the replay's output MCAP.
+/// zstd level of the output chunks. Level 1 compresses the replay's output (CDR and JSON
+/// floats) as well as the default level 3 (the one-hour benchmark flight: 376 MB against
+/// 384 MB) in about two thirds of the time; see BENCHMARKS.md.
+const ZSTD_LEVEL: u32 = 1;
+
+/// Writes the replay's output MCAP. Compression runs on the calling thread
+/// (`compression_threads(0)`): mcap's zstd workers only take over a whole chunk at its end,
+/// so on a 2-core machine they added locking and hand-off and no overlap (+20 % wall time in
+/// `benches/replay.rs`).
 pub struct McapSink<W: Write + Seek> {
     mcap: mcap::Writer<W>,
     imu: u16,
@@ -50,6 +58,9 @@ pub struct McapSink<W: Write + Seek> {
     inputs: HashMap<u16, Arc<mcap::Channel<'static>>>,
     copied: HashMap<u16, u16>,
     sequence: u32,
+    /// Encoding buffers reused for every sample (no allocation per message).
+    buf: Vec<u8>,
+    motion_buf: Vec<u8>,
 }
 
 fn write_error(e: mcap::McapError) -> Error {
@@ -61,6 +72,8 @@ impl<W: Write + Seek> McapSink<W> {
     pub fn new(w: W) -> Result<Self> {
         let mut mcap = WriteOptions::new()
             .compression(Some(Compression::Zstd))
+            .compression_level(ZSTD_LEVEL)
+            .compression_threads(0)
             .profile("ros2")
             .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
             .create(w)
@@ -99,6 +112,8 @@ impl<W: Write + Seek> McapSink<W> {
             inputs: HashMap::new(),
             copied: HashMap::new(),
             sequence: 0,
+            buf: Vec::with_capacity(1024),
+            motion_buf: Vec::with_capacity(256),
         })
     }
 
@@ -131,9 +146,13 @@ impl<W: Write + Seek> McapSink<W> {
         publish_ns: u64,
         value: &T,
     ) -> Result<()> {
-        let data = serde_json::to_vec(value)
-            .map_err(|e| Error::internal(format!("JSON encoding: {e}")))?;
-        self.put(channel_id, log_ns, publish_ns, &data)
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let written = serde_json::to_writer(&mut buf, value)
+            .map_err(|e| Error::internal(format!("JSON encoding: {e}")))
+            .and_then(|()| self.put(channel_id, log_ns, publish_ns, &buf));
+        self.buf = buf;
+        written
     }
 
     fn output_channel(&mut self, input_id: u16) -> Result<Option<u16>> {
@@ -175,7 +194,14 @@ fn in_axes(v: &Vector<Body>, axes: Axes) -> Vector3 {
 /// The compensated `sensor_msgs/msg/Imu`: the input message itself when it is one (only the
 /// linear acceleration replaced), else one built from the decoded sample.
 fn compensated_imu(raw: &LogMessage, imu: &ImuSample, f: Vector3) -> Imu {
-    let mut msg = Imu::decode(&raw.data).unwrap_or_else(|_| Imu {
+    let mut msg = Imu::decode(&raw.data).unwrap_or_else(|_| fallback_imu(imu));
+    msg.linear_acceleration = f;
+    msg
+}
+
+/// An `Imu` message built from the decoded sample, for inputs that are not ROS `Imu`.
+fn fallback_imu(imu: &ImuSample) -> Imu {
+    Imu {
         header: Header {
             stamp: Time::from_ns(imu.time.time_ns),
             frame_id: imu.frame_id.clone(),
@@ -189,9 +215,76 @@ fn compensated_imu(raw: &LogMessage, imu: &ImuSample, f: Vector3) -> Imu {
         },
         orientation_covariance: [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
         ..Imu::default()
-    });
-    msg.linear_acceleration = f;
-    msg
+    }
+}
+
+/// Byte offsets in the CDR body of a canonical little-endian `sensor_msgs/msg/Imu`.
+struct ImuLayout {
+    /// End of the header (stamp and frame_id with its NUL).
+    header_end: usize,
+    /// Start of `linear_acceleration`.
+    linear_acceleration: usize,
+}
+
+/// The layout of `data` if it is exactly what [`RosMessage::encode`] writes for an `Imu`
+/// (`00 01 00 00`, a NUL-terminated UTF-8 frame_id, zero padding, no trailing bytes): then
+/// patching `linear_acceleration` in place gives the same bytes as decode, replace, encode.
+fn canonical_imu_layout(data: &[u8]) -> Option<ImuLayout> {
+    let body = data.strip_prefix(&[0x00, 0x01, 0x00, 0x00])?;
+    let len = u32::from_le_bytes(body.get(8..12)?.try_into().ok()?) as usize;
+    let header_end = 12usize.checked_add(len)?;
+    let (nul, text) = body.get(12..header_end)?.split_last()?;
+    let padded = header_end.div_ceil(8) * 8;
+    let canonical = *nul == 0
+        && std::str::from_utf8(text).is_ok()
+        && body.get(header_end..padded)?.iter().all(|&b| b == 0)
+        // orientation 32, its covariance 72, angular velocity 24, its covariance 72, then the
+        // linear acceleration 24 and its covariance 72.
+        && body.len() == padded + 296;
+    canonical.then_some(ImuLayout {
+        header_end: 4 + header_end,
+        linear_acceleration: 4 + padded + 200,
+    })
+}
+
+fn put_vector3(out: &mut [u8], v: &Vector3) {
+    for (chunk, x) in out.chunks_exact_mut(8).zip([v.x, v.y, v.z]) {
+        chunk.copy_from_slice(&x.to_le_bytes());
+    }
+}
+
+/// The compensated IMU message and the motion acceleration (`Vector3Stamped` with the IMU's
+/// header) encoded into `imu_out` and `motion_out`. A canonical ROS `Imu` input is copied and
+/// patched in place (no decode, no allocation); anything else goes through the message types.
+fn encode_sample(
+    raw: &LogMessage,
+    imu: &ImuSample,
+    f: Vector3,
+    motion: Vector3,
+    imu_out: &mut Vec<u8>,
+    motion_out: &mut Vec<u8>,
+) -> Result<()> {
+    if let Some(layout) = canonical_imu_layout(&raw.data) {
+        imu_out.clear();
+        imu_out.extend_from_slice(&raw.data);
+        let at = layout.linear_acceleration;
+        put_vector3(&mut imu_out[at..at + 24], &f);
+        motion_out.clear();
+        motion_out.extend_from_slice(&raw.data[..layout.header_end]);
+        let padded = 4 + (layout.header_end - 4).div_ceil(8) * 8;
+        motion_out.resize(padded + 24, 0);
+        put_vector3(&mut motion_out[padded..], &motion);
+        return Ok(());
+    }
+    let msg = compensated_imu(raw, imu, f);
+    let err = |e: crate::msg::EncodeError| Error::internal(e.to_string());
+    msg.encode_into(imu_out).map_err(err)?;
+    Vector3Stamped {
+        header: msg.header,
+        vector: motion,
+    }
+    .encode_into(motion_out)
+    .map_err(err)
 }
 
 impl<W: Write + Seek> Sink for McapSink<W> {
@@ -214,17 +307,22 @@ impl<W: Write + Seek> Sink for McapSink<W> {
     fn sample(&mut self, s: &SampleOut<'_>) -> Result<()> {
         let (log, publish) = (s.raw.log_time_ns, s.raw.publish_time_ns);
         let axes = s.imu.sensor_axes;
-        let imu = compensated_imu(s.raw, s.imu, in_axes(&s.out.f_comp_mps2, axes));
-        let data = imu.encode().map_err(|e| Error::internal(e.to_string()))?;
-        self.put(self.imu, log, publish, &data)?;
-        let motion = Vector3Stamped {
-            header: imu.header.clone(),
-            vector: in_axes(&s.out.motion_accel_mps2, axes),
-        };
-        let data = motion
-            .encode()
-            .map_err(|e| Error::internal(e.to_string()))?;
-        self.put(self.motion, log, publish, &data)?;
+        let (mut imu_buf, mut motion_buf) = (
+            std::mem::take(&mut self.buf),
+            std::mem::take(&mut self.motion_buf),
+        );
+        let written = encode_sample(
+            s.raw,
+            s.imu,
+            in_axes(&s.out.f_comp_mps2, axes),
+            in_axes(&s.out.motion_accel_mps2, axes),
+            &mut imu_buf,
+            &mut motion_buf,
+        )
+        .and_then(|()| self.put(self.imu, log, publish, &imu_buf))
+        .and_then(|()| self.put(self.motion, log, publish, &motion_buf));
+        (self.buf, self.motion_buf) = (imu_buf, motion_buf);
+        written?;
         let d = DTermsRecord::new(s.t_ns, &s.out, &s.state, s.velocity_source);
         self.put_json(self.d_terms, log, publish, &d)?;
         let v = VerticalRecord::new(s.t_ns, &s.out, s.epsilon_rad, s.f_h_mps2);
@@ -233,5 +331,120 @@ impl<W: Write + Seek> Sink for McapSink<W> {
 
     fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()> {
         self.put_json(self.alignment, t_ns, t_ns, rec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::msg::cdr::{self, Endianness};
+    use crate::msg::sample::imu_from_ros;
+
+    fn imu_with_frame(frame_id: &str, k: f64) -> Imu {
+        let v = |a: f64| Vector3 {
+            x: a + 0.1 * k,
+            y: -a * k,
+            z: a / (1.0 + k),
+        };
+        Imu {
+            header: Header {
+                stamp: Time {
+                    sec: 1_700_000_000 + k as i32,
+                    nanosec: 5_000_000 * k as u32,
+                },
+                frame_id: frame_id.to_owned(),
+            },
+            orientation: Quaternion {
+                x: 0.1,
+                y: -0.2,
+                z: 0.3 * k,
+                w: 0.9,
+            },
+            orientation_covariance: [k; 9],
+            angular_velocity: v(0.01),
+            angular_velocity_covariance: [1e-6 * k; 9],
+            linear_acceleration: v(9.8),
+            linear_acceleration_covariance: [2e-6; 9],
+        }
+    }
+
+    /// What the sink wrote before the in-place patch: decode, replace, encode.
+    fn reference(raw: &LogMessage, imu: &ImuSample, f: Vector3, m: Vector3) -> (Vec<u8>, Vec<u8>) {
+        let msg = compensated_imu(raw, imu, f);
+        let motion = Vector3Stamped {
+            header: msg.header.clone(),
+            vector: m,
+        };
+        (msg.encode().unwrap(), motion.encode().unwrap())
+    }
+
+    #[test]
+    fn patched_imu_bytes_equal_decode_replace_encode() {
+        let (f, m) = (
+            Vector3 {
+                x: 0.25,
+                y: -1e-300,
+                z: f64::NAN,
+            },
+            Vector3 {
+                x: -0.0,
+                y: 3.5,
+                z: -9.75,
+            },
+        );
+        for (k, frame) in [
+            "",
+            "a",
+            "imu",
+            "imu_lin",
+            "imu_link",
+            "imu_link9",
+            "ünïcode_frame_ø",
+        ]
+        .iter()
+        .enumerate()
+        {
+            let msg = imu_with_frame(frame, k as f64);
+            for order in [Endianness::Little, Endianness::Big] {
+                let raw = LogMessage {
+                    channel_id: 1,
+                    sequence: 0,
+                    log_time_ns: 1,
+                    publish_time_ns: 1,
+                    data: cdr::encode(&msg, order).unwrap(),
+                };
+                let sample = imu_from_ros(&msg, 1).unwrap();
+                assert_eq!(
+                    canonical_imu_layout(&raw.data).is_some(),
+                    order == Endianness::Little
+                );
+                let (mut a, mut b) = (Vec::new(), Vec::new());
+                encode_sample(&raw, &sample, f, m, &mut a, &mut b).unwrap();
+                let (ra, rb) = reference(&raw, &sample, f, m);
+                assert_eq!(a, ra, "imu, frame {frame:?}, {order:?}");
+                assert_eq!(b, rb, "motion, frame {frame:?}, {order:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn non_canonical_imu_goes_through_the_types() {
+        let msg = imu_with_frame("imu_link", 1.0);
+        let mut data = msg.encode().unwrap();
+        data.extend_from_slice(&[0, 0, 0, 0]); // trailing padding: decodable, not canonical
+        assert!(canonical_imu_layout(&data).is_none());
+        let raw = LogMessage {
+            channel_id: 1,
+            sequence: 0,
+            log_time_ns: 1,
+            publish_time_ns: 1,
+            data,
+        };
+        let sample = imu_from_ros(&msg, 1).unwrap();
+        let f = Vector3::default();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        encode_sample(&raw, &sample, f, f, &mut a, &mut b).unwrap();
+        assert_eq!((a, b), reference(&raw, &sample, f, f));
+        assert!(canonical_imu_layout(&[0, 1, 0, 0, 1]).is_none());
     }
 }

@@ -3,7 +3,9 @@
 The Python face of ``accalign-core`` (contract §7): WGS-84 normal gravity, the motion (D)
 terms and the Eötvös correction, analytic sensitivities and error budgets, the apparent
 vertical, two-position calibration, a streaming :class:`Compensator` and an
-:class:`AlignmentEstimator`.
+:class:`AlignmentEstimator` — and the command-line tool's jobs on MCAP logs: :func:`replay`
+(compensate a log, estimate the triad's bias and misalignment) and :func:`simulate` (a log
+with known truth), returning NumPy arrays and writing the tool's files when asked.
 
 Conventions (contract §1–§2)
 ----------------------------
@@ -71,13 +73,12 @@ from ._vertical import (
     tilt,
 )
 
-# Still to come, from crates/accalign-cli (its MCAP reader and simulator):
-#   replay(path, ...) -> dict of arrays (layout documented in accalign.plot), optionally
-#                        writing the output MCAP;
-#   simulate(scenario) -> dict of arrays / MCAP;
+from ._io import LOG_FORMATS, PLATFORMS, ChannelError, replay, simulate
+
+# Still to come, from crates/accalign-cli:
 #   calibrate(...)     -> multi-position triad calibration (next to two_position).
-# They will live in private modules (e.g. ._io, ._calibration) bound from the native module
-# and be added to the imports above and to __all__ below.
+# It will live in a private module (e.g. ._calibration) bound from the native module and be
+# added to the imports above and to __all__ below.
 
 __all__ = [
     "__version__",
@@ -129,4 +130,10 @@ __all__ = [
     "COMPENSATED_FIELDS",
     "Compensator",
     "AlignmentEstimator",
+    # MCAP logs (the command-line tool's replay and simulator)
+    "PLATFORMS",
+    "LOG_FORMATS",
+    "ChannelError",
+    "replay",
+    "simulate",
 ]

@@ -7,10 +7,14 @@ welcome) — and returns an ``(N, O)`` float64 array, releasing the GIL while it
 NED (navigation) or FRD (body) as stated. Errors of the core (and rejected inputs) raise
 ``ValueError`` naming the argument and the sample (``"sample 3: g_mps2 = 0 is invalid: ..."``);
 ``columns`` of the wrong widths or lengths raise ``ValueError``, of the wrong dtype
-``TypeError``.
+``TypeError``. ``replay`` and ``simulate`` run the command-line tool's code on MCAP logs and
+raise by its exit class: ``FileNotFoundError`` (66), ``ValueError`` (65, 2),
+``ChannelError`` (3, a ``ValueError``), ``FileExistsError``/``OSError`` (73),
+``KeyboardInterrupt`` (130).
 """
 
-from typing import Final, List, Optional, Sequence, Tuple, final
+from os import PathLike
+from typing import Any, Dict, Final, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +25,7 @@ _Cols = Sequence[_F64]
 
 __all__ = [
     "AlignmentEstimator",
+    "ChannelError",
     "Compensator",
     "allocate",
     "d_terms",
@@ -35,7 +40,9 @@ __all__ = [
     "orientation_function",
     "paper_to_ned",
     "radii",
+    "replay",
     "sensitivities",
+    "simulate",
     "sigma_triad",
     "specific_force",
     "theta",
@@ -196,3 +203,48 @@ class AlignmentEstimator:
     ]:
         """``(x, sigma, observable, residual_rms_mps2, count, active)``; 9 states ordered
         b (m/s²), μ (rad), s; ``bounds`` = (max |b|, max |μ|, max |s|)."""
+
+class ChannelError(ValueError):
+    """A channel the replay needs is missing from the log or ambiguous (CLI exit code 3)."""
+
+_Path = Union[str, PathLike[str]]
+
+def replay(
+    path: _Path,
+    output: Optional[_Path],
+    force: bool,
+    copy_input: bool,
+    position: Optional[Tuple[float, float, float]],
+    imu_topic: Optional[str],
+    fix_topic: Optional[str],
+    velocity_topic: Optional[str],
+    attitude_topic: Optional[str],
+    platform: str,
+    window_s: float,
+    gap_limit_s: float,
+    max_bias: float,
+    max_misalignment_deg: float,
+    scale_factors: bool,
+    mounting_deg: Optional[Tuple[float, float, float]],
+    alignment_period_s: float,
+    gravity_model: str,
+    d_model: str,
+) -> Tuple[Dict[str, Any], str]:
+    """``accalign replay`` of the log ``path`` (its flags; ``position`` deg, deg, m; ``window_s``,
+    ``gap_limit_s``, ``alignment_period_s`` s; ``max_bias`` m/s²; ``max_misalignment_deg`` and
+    ``mounting_deg`` degrees) → (the per-sample arrays and ``"alignment"`` of
+    ``accalign.replay``, the summary as JSON text); writes ``output`` as the CLI does. GIL
+    released; errors by the CLI's exit class (``accalign._io``)."""
+
+def simulate(
+    scenario_path: Optional[_Path],
+    scenario_text: Optional[str],
+    output: Optional[_Path],
+    truth: Optional[_Path],
+    seed: Optional[int],
+    format: str,
+    force: bool,
+) -> Tuple[Dict[str, Any], str]:
+    """``accalign simulate`` of the scenario file or TOML text → (the arrays of
+    ``accalign.simulate``, the truth report as JSON text); writes ``output`` (and the truth
+    JSON) as the CLI does. ``format``: "ros2" | "json". GIL released."""

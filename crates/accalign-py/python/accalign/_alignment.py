@@ -108,8 +108,10 @@ class AlignmentEstimator:
             ``misalignment_rad``, ``misalignment_sigma_rad`` (arrays (3,)),
             ``scale_factor_error``, ``scale_factor_error_sigma`` (arrays (3,), or None when not
             estimated), ``observable`` (``{"bias": [bool]*3, "misalignment": [...],
-            "scale_factor": [...]}``), ``active_bounds`` (list of ``"<key>[i]:upper"`` /
-            ``":lower"``), ``residual_rms_mps2`` (array (3,)) and ``samples_used`` (int).
+            "scale_factor": [...]}``), ``active_bounds`` (the states at a bound, as in the
+            replay summary: ``"bias_x:upper"``, ``"misalignment_z:lower"``,
+            ``"scale_factor_y:upper"``, …), ``residual_rms_mps2`` (array (3,)) and
+            ``samples_used`` (int).
             Sigmas are NaN for states not estimated or not observable.
 
         Raises
@@ -138,7 +140,7 @@ class AlignmentEstimator:
             if g < 2 or selected[2]
         }
         out["active_bounds"] = [
-            f"{_GROUPS[i // 3][0]}[{i % 3}]:{'upper' if a else 'lower'}"
+            f"{_GROUPS[i // 3][2]}_{'xyz'[i % 3]}:{'upper' if a else 'lower'}"
             for i, a in enumerate(active)
             if a is not None
         ]

@@ -1,19 +1,20 @@
 """Plots of a replay result (needs the ``accalign[plot]`` extra: matplotlib).
 
-:func:`plot_replay` draws a **replay result** — the dict of NumPy arrays that
-``accalign.replay(path, ...)`` will return — into a PNG file. The layout (all arrays
-float64, SI units, times in seconds from any epoch):
+:func:`plot_replay` draws a **replay result** — the dict that :func:`accalign.replay` returns —
+into a PNG file. It reads these keys (arrays float64, SI units; other keys are ignored):
 
 ====================================  ================  ==========================================
 key                                   shape             content
 ====================================  ================  ==========================================
-``"t"``                               (N,)              sample times (s), increasing
-``"d_terms"``                         mapping           ``{"D1": (N,), "D2": (N,), "D": (N,)}``
-                                                        the paper's D terms (m/s²; a
-                                                        :class:`accalign.DTerms` works too)
+``"t"``                               (N,)              sample times (s, any epoch: the plot
+                                                        starts at ``t[0]``), increasing
+``"d_terms_mps2"``                    (N, 3)            the paper's D terms D1, D2, D (m/s²);
+                                                        a mapping ``{"D1": (N,), "D2": (N,),
+                                                        "D": (N,)}`` or a
+                                                        :class:`accalign.DTerms` works too
 ``"vertical_compensated_mps2"``       (N,)              compensated vertical channel: the
                                                         up component of the compensated
-                                                        specific force (m/s²), ≈ γ
+                                                        specific force in NED (m/s²), ≈ γ
 ``"normal_gravity_mps2"`` (optional)  (N,)              γ at the point (m/s²); when given, the
                                                         vertical panel shows the residual
                                                         ``vertical − γ`` in mGal
@@ -27,8 +28,7 @@ key                                   shape             content
                                                         1-sigma (NaN where unobservable)
 ====================================  ================  ==========================================
 
-The keys ``d_terms``, ``theta_rad``, ``theta_comp_rad`` and ``normal_gravity_mps2`` are
-those of :meth:`accalign.Compensator.compensate` (``d1_mps2`` … there), so a result can be
+The scalar keys are also those of :meth:`accalign.Compensator.compensate`, so a result can be
 assembled from a compensation run with :func:`replay_result_from_compensated`.
 """
 
@@ -70,8 +70,8 @@ def _series(name: str, value: Any, n: Optional[int], width: Optional[int] = None
 def replay_result_from_compensated(t: Any, compensated: Mapping[str, Any], c_bn: Any = None) -> Dict[str, Any]:
     """A replay result (module doc) from the times ``t`` (N,) (s) and the dict of
     :meth:`accalign.Compensator.compensate` for N samples. The compensated vertical channel is
-    the up component of ``C_b^n f_comp`` when the attitudes ``c_bn`` ((N, 3, 3) ``C_b^n``) are
-    given, else minus the body-down component of ``f_comp`` (a level triad)."""
+    the up component of ``C_b^n f_comp`` (m/s²) when the attitudes ``c_bn`` ((N, 3, 3)
+    ``C_b^n``) are given, else minus the body-down component of ``f_comp`` (a level triad)."""
     f_comp = np.asarray(compensated["f_comp_mps2"], dtype=np.float64)
     if c_bn is not None:
         up = -np.einsum("...j,...j->...", np.asarray(c_bn, dtype=np.float64)[..., 2, :], f_comp)
@@ -79,16 +79,25 @@ def replay_result_from_compensated(t: Any, compensated: Mapping[str, Any], c_bn:
         up = -f_comp[..., 2]
     return {
         "t": np.asarray(t, dtype=np.float64),
-        "d_terms": {
-            "D1": compensated["d1_mps2"],
-            "D2": compensated["d2_mps2"],
-            "D": compensated["d_mps2"],
-        },
+        "d_terms_mps2": np.stack(
+            [np.asarray(compensated[k], dtype=np.float64) for k in ("d1_mps2", "d2_mps2", "d_mps2")],
+            axis=-1,
+        ),
         "vertical_compensated_mps2": up,
         "normal_gravity_mps2": compensated["normal_gravity_mps2"],
         "theta_rad": compensated["theta_rad"],
         "theta_comp_rad": compensated["theta_comp_rad"],
     }
+
+
+def _d_terms(value: Any, n: int) -> Dict[str, np.ndarray]:
+    """The D terms of a result as three (N,) series, from an (N, 3) array or a mapping."""
+    if hasattr(value, "_asdict"):
+        value = value._asdict()
+    if isinstance(value, Mapping):
+        return {k: _series(f"d_terms_mps2.{k}", value[k], n) for k in ("D1", "D2", "D")}
+    a = _series("d_terms_mps2", value, n, 3)
+    return {"D1": a[:, 0], "D2": a[:, 1], "D": a[:, 2]}
 
 
 def plot_replay(
@@ -98,12 +107,15 @@ def plot_replay(
     title: Optional[str] = None,
     dpi: int = 100,
 ) -> str:
-    """Draws a replay result (layout in the module doc) into the PNG file ``path``.
+    """Draws a replay result (:func:`accalign.replay`; layout in the module doc) into the PNG
+    file ``path``.
 
-    Panels, over time: the D terms D1, D2, D (mGal); the compensated vertical channel (its
-    residual against γ in mGal when ``normal_gravity_mps2`` is given, else m/s²); the
-    apparent-vertical angle θ (mrad, raw and compensated); and, if ``alignment`` is given,
-    the misalignment estimate per axis (mrad) with its 1-sigma band.
+    Panels, over the time since the first sample (s): the D terms D1, D2, D (mGal); the
+    compensated vertical channel (its residual against γ in mGal when
+    ``normal_gravity_mps2`` is given, else m/s²); the apparent-vertical angle θ (mrad, raw
+    and compensated); and, if ``alignment`` is given, the misalignment estimate per axis
+    (mrad) with its 1-sigma band (framing the 5–95 % range of the estimates, so that early,
+    poorly determined values do not hide the converged ones).
 
     Returns
     -------
@@ -120,16 +132,16 @@ def plot_replay(
         matplotlib is not installed.
     """
     Figure, FigureCanvasAgg = _require_matplotlib()
-    for key in ("t", "d_terms", "vertical_compensated_mps2", "theta_rad"):
+    for key in ("t", "d_terms_mps2", "vertical_compensated_mps2", "theta_rad"):
         if key not in result:
             raise KeyError(f"replay result has no {key!r} (see accalign.plot for the layout)")
-    t = np.asarray(result["t"], dtype=np.float64)
-    if t.ndim != 1 or t.size == 0:
-        raise ValueError(f"result['t'] must have shape (N,) with N >= 1, got {t.shape}")
-    n = t.shape[0]
-    d = result["d_terms"]
-    d = d._asdict() if hasattr(d, "_asdict") else d
-    d_series = {k: _series(f"d_terms.{k}", d[k], n) for k in ("D1", "D2", "D")}
+    t_abs = np.asarray(result["t"], dtype=np.float64)
+    if t_abs.ndim != 1 or t_abs.size == 0:
+        raise ValueError(f"result['t'] must have shape (N,) with N >= 1, got {t_abs.shape}")
+    n = t_abs.shape[0]
+    t0 = float(t_abs[0])
+    t = t_abs - t0
+    d_series = _d_terms(result["d_terms_mps2"], n)
     vertical = _series("vertical_compensated_mps2", result["vertical_compensated_mps2"], n)
     theta = _series("theta_rad", result["theta_rad"], n)
     alignment = result.get("alignment")
@@ -169,7 +181,7 @@ def plot_replay(
     ax.grid(True, alpha=0.3)
 
     if alignment is not None:
-        ta = np.asarray(alignment.get("t", t), dtype=np.float64)
+        ta = np.asarray(alignment.get("t", t_abs), dtype=np.float64) - t0
         m = ta.shape[0] if ta.ndim == 1 else None
         if m is None:
             raise ValueError(f"result['alignment']['t'] must have shape (M,), got {ta.shape}")
@@ -182,12 +194,18 @@ def plot_replay(
                 ta, (mu[:, i] - sig[:, i]) * 1e3, (mu[:, i] + sig[:, i]) * 1e3,
                 color=line.get_color(), alpha=0.2, linewidth=0,
             )
+        finite = mu[np.isfinite(mu)] * 1e3
+        if finite.size:
+            # Early estimates of a barely observable state can be far off: frame the bulk.
+            lo, hi = np.percentile(finite, [5.0, 95.0])
+            pad = max(0.5 * (hi - lo), 0.05)
+            ax.set_ylim(lo - pad, hi + pad)
         ax.set_ylabel("misalignment (mrad)")
         ax.set_title("misalignment estimate ± 1σ", fontsize="small")
         ax.legend(loc="upper right", fontsize="small")
         ax.grid(True, alpha=0.3)
 
-    axes[-1].set_xlabel("t (s)")
+    axes[-1].set_xlabel("t − t₀ (s)")
     out = os.fspath(path)
     fig.savefig(out, format="png")
     return out

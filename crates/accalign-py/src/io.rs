@@ -1,0 +1,484 @@
+//! `replay` and `simulate`: the command-line tool's replay engine and simulator (crate
+//! `accalign-cli`) run from Python, returning NumPy arrays (contract §5, §7).
+//!
+//! Both build the CLI's own argument structs ([`ReplayArgs`], [`SimulateArgs`]) and call the
+//! functions `accalign replay` and `accalign simulate` call, so the options, the checks, the
+//! output files (byte for byte) and the summaries are those of the CLI. The work runs on a worker
+//! thread while the calling thread waits without the GIL and polls Python's signal handlers: a
+//! Ctrl-C stops the run the way it stops the CLI (no output file is left) and raises
+//! `KeyboardInterrupt`. The tool's interrupt flag is process-wide: a Ctrl-C stops every run in
+//! progress, in any Python thread.
+
+use std::fs;
+use std::io::{self, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::Duration;
+
+use accalign_cli::cli::{Format, InputArgs, parse_position, parse_positive_seconds};
+use accalign_cli::commands::Context;
+use accalign_cli::commands::replay::{
+    DModelArg, GravityArg, PlatformArg, ReplayArgs, parse_mounting, write_replay_file,
+};
+use accalign_cli::commands::simulate::{SimulateArgs, parse_scenario, write_simulation};
+use accalign_cli::progress::Progress;
+use accalign_cli::replay::arrays::ArraySink;
+use accalign_cli::simulate::scenario::Scenario;
+use accalign_cli::simulate::sensor::{GnssReading, ImuReading};
+use accalign_cli::simulate::trajectory::{Trajectory, TruthSample};
+use accalign_cli::simulate::writer::Format as LogFormat;
+use accalign_cli::simulate::{Observer, RunNames, simulate_observed};
+use accalign_cli::{Error, interrupt};
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::choice;
+use crate::error::{CoreError, cli_error};
+
+/// How often the waiting thread runs Python's signal handlers.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Stands for the file name of a scenario given as TOML text.
+pub const SCENARIO_STRING: &str = "<string>";
+
+/// Runs `job` on a worker thread while this thread waits with the GIL released, running
+/// Python's signal handlers every [`SIGNAL_POLL`]. When one raises (Ctrl-C:
+/// `KeyboardInterrupt`), the job is asked to stop through [`interrupt::request`] (its temporary
+/// output is removed), waited for, and the handler's exception is returned. Errors of the job
+/// become Python exceptions by [`cli_error`]; a panic of the job is resumed here (pyo3 turns it
+/// into `PanicException`).
+pub fn run_interruptible<T: Send>(
+    py: Python<'_>,
+    job: impl FnOnce() -> accalign_cli::Result<T> + Send,
+) -> PyResult<T> {
+    std::thread::scope(|scope| {
+        let (tx, mut rx) = mpsc::channel();
+        let worker = scope.spawn(move || {
+            let _ = tx.send(job());
+        });
+        loop {
+            let (back, received) = py.detach(move || {
+                let r = rx.recv_timeout(SIGNAL_POLL);
+                (rx, r)
+            });
+            rx = back;
+            match received {
+                Ok(result) => {
+                    join(py, worker);
+                    return result.map_err(cli_error);
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    join(py, worker);
+                    return Err(cli_error(Error::internal(
+                        "the worker stopped without a result",
+                    )));
+                }
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        interrupt::request();
+                        join(py, worker);
+                        interrupt::clear();
+                        return Err(e);
+                    }
+                }
+            }
+        }
+    })
+}
+
+fn join(py: Python<'_>, worker: std::thread::ScopedJoinHandle<'_, ()>) {
+    if let Err(panic) = py.detach(move || worker.join()) {
+        std::panic::resume_unwind(panic);
+    }
+}
+
+fn invalid(arg: &str, e: String) -> PyErr {
+    CoreError(format!("{arg}: {e}")).into()
+}
+
+/// A positive, finite number, else a `ValueError` naming `arg`.
+fn positive(arg: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CoreError::invalid(
+            arg,
+            format_args!("must be a positive, finite number, got {v}"),
+        )
+        .into())
+    }
+}
+
+/// Seconds checked by the CLI's own parser (`f64` prints and parses back exactly).
+fn seconds(arg: &str, v: f64) -> PyResult<f64> {
+    parse_positive_seconds(&v.to_string()).map_err(|e| invalid(arg, e))
+}
+
+fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_vec(py, v)
+}
+
+fn rows<'py, const W: usize>(py: Python<'py>, v: Vec<[f64; W]>) -> PyResult<Bound<'py, PyAny>> {
+    let n = v.len();
+    let a = Array2::from_shape_vec((n, W), v.into_flattened())
+        .map_err(|e| CoreError(format!("internal: {e}")))?;
+    Ok(a.into_pyarray(py).into_any())
+}
+
+fn replay_arrays<'py>(py: Python<'py>, sink: ArraySink) -> PyResult<Bound<'py, PyDict>> {
+    let c = sink.samples;
+    let d = PyDict::new(py);
+    d.set_item("t", vec1(py, c.t_s))?;
+    d.set_item("f_meas_mps2", rows(py, c.f_meas_mps2)?)?;
+    d.set_item("f_comp_mps2", rows(py, c.f_comp_mps2)?)?;
+    d.set_item("motion_accel_mps2", rows(py, c.motion_accel_mps2)?)?;
+    d.set_item("d_terms_mps2", rows(py, c.d_terms_mps2)?)?;
+    d.set_item(
+        "vertical_compensated_mps2",
+        vec1(py, c.vertical_compensated_mps2),
+    )?;
+    d.set_item("eotvos_mps2", vec1(py, c.eotvos_mps2))?;
+    d.set_item("normal_gravity_mps2", vec1(py, c.normal_gravity_mps2))?;
+    d.set_item("theta_rad", vec1(py, c.theta_rad))?;
+    d.set_item("theta_comp_rad", vec1(py, c.theta_compensated_rad))?;
+    d.set_item("gamma_mps2", vec1(py, c.gamma_mps2))?;
+    d.set_item("position", rows(py, c.position)?)?;
+    d.set_item("velocity_ned_mps", rows(py, c.velocity_ned_mps)?)?;
+    d.set_item("accel_ned_mps2", rows(py, c.accel_ned_mps2)?)?;
+    let a = sink.alignment;
+    let al = PyDict::new(py);
+    al.set_item("t", vec1(py, a.t_s))?;
+    al.set_item("bias_mps2", rows(py, a.bias_mps2)?)?;
+    al.set_item("bias_sigma_mps2", rows(py, a.bias_sigma_mps2)?)?;
+    al.set_item("misalignment_rad", rows(py, a.misalignment_rad)?)?;
+    al.set_item(
+        "misalignment_sigma_rad",
+        rows(py, a.misalignment_sigma_rad)?,
+    )?;
+    d.set_item("alignment", al)?;
+    Ok(d)
+}
+
+/// Replays the MCAP log `path` as `accalign replay` does (the arguments are its flags; the
+/// Python layer documents them) and returns the arrays of the
+/// [`accalign_cli::replay::arrays::ArraySink`] with the summary as JSON text. With `output`,
+/// the output MCAP is written as the CLI writes it; without, only the role channels are read
+/// (nothing is copied, so `counts.channels` lists those).
+#[pyfunction]
+#[pyo3(signature = (
+    path, output, force, copy_input, position, imu_topic, fix_topic, velocity_topic,
+    attitude_topic, platform, window_s, gap_limit_s, max_bias, max_misalignment_deg,
+    scale_factors, mounting_deg, alignment_period_s, gravity_model, d_model
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn replay<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    output: Option<PathBuf>,
+    force: bool,
+    copy_input: bool,
+    position: Option<(f64, f64, f64)>,
+    imu_topic: Option<String>,
+    fix_topic: Option<String>,
+    velocity_topic: Option<String>,
+    attitude_topic: Option<String>,
+    platform: &str,
+    window_s: f64,
+    gap_limit_s: f64,
+    max_bias: f64,
+    max_misalignment_deg: f64,
+    scale_factors: bool,
+    mounting_deg: Option<(f64, f64, f64)>,
+    alignment_period_s: f64,
+    gravity_model: &str,
+    d_model: &str,
+) -> PyResult<(Bound<'py, PyDict>, String)> {
+    let position = position
+        .map(|(lat, lon, h)| parse_position(&format!("{lat},{lon},{h}")))
+        .transpose()
+        .map_err(|e| invalid("position", e))?;
+    let mounting = mounting_deg
+        .map(|(r, p, y)| parse_mounting(&format!("{r},{p},{y}")))
+        .transpose()
+        .map_err(|e| invalid("mounting_deg", e))?;
+    let platform = choice(
+        "platform",
+        platform,
+        &[("ned", PlatformArg::Ned), ("track", PlatformArg::Track)],
+    )?;
+    let gravity = choice(
+        "gravity_model",
+        gravity_model,
+        &[
+            ("closed_form", GravityArg::ClosedForm),
+            ("paper_eq8", GravityArg::PaperEq8),
+            ("paper_eq9", GravityArg::PaperEq9),
+        ],
+    )?;
+    let d_model = choice(
+        "d_model",
+        d_model,
+        &[
+            ("exact", DModelArg::Exact),
+            ("harlan", DModelArg::Harlan),
+            ("paper_spherical", DModelArg::PaperSpherical),
+            ("paper_geocentric", DModelArg::PaperGeocentric),
+        ],
+    )?;
+    let args = ReplayArgs {
+        log: path,
+        output,
+        force,
+        no_copy_input: !copy_input,
+        summary: None,
+        format: Format::Json,
+        input: InputArgs {
+            imu_topic,
+            fix_topic,
+            velocity_topic,
+            attitude_topic,
+        },
+        position,
+        mounting,
+        platform,
+        window: seconds("window_s", window_s)?,
+        gap_limit: seconds("gap_limit_s", gap_limit_s)?,
+        max_bias: positive("max_bias", max_bias)?,
+        max_misalignment: positive("max_misalignment_deg", max_misalignment_deg)?,
+        scale_factors,
+        gravity,
+        d_model,
+        alignment_period: seconds("alignment_period_s", alignment_period_s)?,
+    };
+    let mut opts = args.options(&Context { progress: false });
+    let target = args.output.clone();
+    if target.is_none() {
+        opts.copy_input = false;
+    }
+    let (sink, summary) = run_interruptible(py, move || {
+        let mut sink = ArraySink::default();
+        let summary = match &target {
+            Some(t) => write_replay_file(&opts, t, args.force, Some(&mut sink))?,
+            None => accalign_cli::replay::replay(&opts, &mut sink)?,
+        };
+        let json = serde_json::to_string(&summary)
+            .map_err(|e| Error::internal(format!("serialising the summary: {e}")))?;
+        Ok((sink, json))
+    })?;
+    Ok((replay_arrays(py, sink)?, summary))
+}
+
+/// The simulated samples as columns (vectors in the IMU's body FRD axes or NED).
+#[derive(Default)]
+struct SimColumns {
+    t_s: Vec<f64>,
+    f_true: Vec<[f64; 3]>,
+    f_meas: Vec<[f64; 3]>,
+    omega_true: Vec<[f64; 3]>,
+    omega_meas: Vec<[f64; 3]>,
+    bias: Vec<[f64; 3]>,
+    position: Vec<[f64; 3]>,
+    velocity: Vec<[f64; 3]>,
+    accel: Vec<[f64; 3]>,
+    d_ned: Vec<[f64; 3]>,
+    q_nb: Vec<[f64; 4]>,
+    euler: Vec<[f64; 3]>,
+    gnss_t_s: Vec<f64>,
+    gnss_position: Vec<[f64; 3]>,
+    gnss_velocity: Vec<[f64; 3]>,
+}
+
+impl Observer for SimColumns {
+    fn imu(&mut self, t_ns: u64, truth: &TruthSample, reading: &ImuReading) {
+        self.t_s.push(t_ns as f64 * 1e-9);
+        self.f_true.push(truth.specific_force_mps2.to_array());
+        self.f_meas.push(reading.specific_force_mps2.to_array());
+        self.omega_true.push(truth.angular_rate_radps.to_array());
+        self.omega_meas.push(reading.angular_rate_radps.to_array());
+        self.bias.push(reading.bias_mps2.to_array());
+        let nav = &truth.nav;
+        self.position.push([nav.lat_rad, nav.lon_rad, nav.h_m]);
+        self.velocity.push(nav.v_ned_mps.to_array());
+        self.accel.push(nav.a_ned_mps2.to_array());
+        self.d_ned.push(truth.d_ned_mps2.to_array());
+        let [w, x, y, z] = truth.c_bn.quaternion_wxyz();
+        self.q_nb.push([x, y, z, w]);
+        self.euler.push(truth.vehicle_euler_rad);
+    }
+
+    fn gnss(&mut self, t_ns: u64, g: &GnssReading) {
+        self.gnss_t_s.push(t_ns as f64 * 1e-9);
+        self.gnss_position.push([g.lat_rad, g.lon_rad, g.h_m]);
+        self.gnss_velocity.push(g.v_ned_mps.to_array());
+    }
+}
+
+fn sim_arrays<'py>(py: Python<'py>, c: SimColumns) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", vec1(py, c.t_s))?;
+    d.set_item("f_true_mps2", rows(py, c.f_true)?)?;
+    d.set_item("f_meas_mps2", rows(py, c.f_meas)?)?;
+    d.set_item("omega_true_radps", rows(py, c.omega_true)?)?;
+    d.set_item("omega_meas_radps", rows(py, c.omega_meas)?)?;
+    d.set_item("bias_mps2", rows(py, c.bias)?)?;
+    d.set_item("position", rows(py, c.position)?)?;
+    d.set_item("velocity_ned_mps", rows(py, c.velocity)?)?;
+    d.set_item("accel_ned_mps2", rows(py, c.accel)?)?;
+    d.set_item("d_ned_mps2", rows(py, c.d_ned)?)?;
+    d.set_item("q_nb", rows(py, c.q_nb)?)?;
+    d.set_item("vehicle_euler_rad", rows(py, c.euler)?)?;
+    let g = PyDict::new(py);
+    g.set_item("t", vec1(py, c.gnss_t_s))?;
+    g.set_item("position", rows(py, c.gnss_position)?)?;
+    g.set_item("velocity_ned_mps", rows(py, c.gnss_velocity)?)?;
+    d.set_item("gnss", g)?;
+    Ok(d)
+}
+
+/// A seekable writer that keeps nothing: the MCAP of a simulation run without an output file.
+#[derive(Default)]
+struct Discard {
+    pos: u64,
+    len: u64,
+}
+
+impl Write for Discard {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.pos += buf.len() as u64;
+        self.len = self.len.max(self.pos);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for Discard {
+    fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
+        let target = match to {
+            SeekFrom::Start(p) => Some(p),
+            SeekFrom::End(d) => self.len.checked_add_signed(d),
+            SeekFrom::Current(d) => self.pos.checked_add_signed(d),
+        };
+        self.pos = target
+            .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "seek before the start"))?;
+        Ok(self.pos)
+    }
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Simulates a scenario as `accalign simulate` does: from the file `scenario_path`, or from
+/// the TOML `scenario_text` (named [`SCENARIO_STRING`]); `seed` overrides the scenario's.
+/// Returns the arrays of every sample and the truth report as JSON text. With `output`, the
+/// MCAP and the truth JSON (`truth`, default beside it) are written as the CLI writes them.
+#[pyfunction]
+#[pyo3(signature = (scenario_path, scenario_text, output, truth, seed, format, force))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    scenario_path: Option<PathBuf>,
+    scenario_text: Option<String>,
+    output: Option<PathBuf>,
+    truth: Option<PathBuf>,
+    seed: Option<u64>,
+    format: &str,
+    force: bool,
+) -> PyResult<(Bound<'py, PyDict>, String)> {
+    let format = choice(
+        "format",
+        format,
+        &[("ros2", LogFormat::Ros2), ("json", LogFormat::Json)],
+    )?;
+    let (columns, report) = run_interruptible(py, move || {
+        let (label, text, mut scenario) = match (scenario_path, scenario_text) {
+            (Some(path), None) => {
+                let text = fs::read_to_string(&path).map_err(|e| Error::input_io(&path, &e))?;
+                let scenario = parse_scenario(&path, &text)?;
+                (path, text, scenario)
+            }
+            (None, Some(text)) => {
+                let scenario = Scenario::from_toml(&text, "scenario")
+                    .map_err(|e| Error::data(format!("{SCENARIO_STRING}: {}", e.0)))?;
+                (PathBuf::from(SCENARIO_STRING), text, scenario)
+            }
+            _ => {
+                return Err(Error::usage(
+                    "give exactly one of scenario_path and scenario_text",
+                ));
+            }
+        };
+        if let Some(seed) = seed {
+            scenario.seed = seed;
+        }
+        let mut columns = SimColumns::default();
+        let report = match output {
+            Some(output) => {
+                let args = SimulateArgs {
+                    scenario: label,
+                    output,
+                    truth,
+                    format,
+                    seed,
+                    force,
+                };
+                let ctx = Context { progress: false };
+                write_simulation(&ctx, &args, &text, &scenario, &mut columns)?.0
+            }
+            None => {
+                // As write_simulation, without files.
+                let in_scenario = |e: &str| Error::data(format!("{}: {e}", label.display()));
+                let trajectory = Trajectory::new(&scenario).map_err(|e| in_scenario(&e.0))?;
+                let names = RunNames {
+                    scenario_file: &file_name(&label),
+                    scenario_text: &text,
+                    mcap_file: "",
+                    truth_file: "",
+                };
+                let progress = Progress::new(false, None, "simulate");
+                let run = simulate_observed(
+                    &scenario,
+                    &trajectory,
+                    format,
+                    &names,
+                    Discard::default(),
+                    &progress,
+                    &mut columns,
+                );
+                run.map_err(|e| match e.exit_code() {
+                    65 => in_scenario(e.message()),
+                    _ => e,
+                })?
+                .1
+            }
+        };
+        let json = serde_json::to_string(&report)
+            .map_err(|e| Error::internal(format!("serialising the truth report: {e}")))?;
+        Ok((columns, json))
+    })?;
+    Ok((sim_arrays(py, columns)?, report))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn discard_tracks_position_and_length_like_a_file() {
+        let mut d = Discard::default();
+        d.write_all(&[0; 10]).unwrap();
+        assert_eq!(d.seek(SeekFrom::Start(4)).unwrap(), 4);
+        d.write_all(&[0; 2]).unwrap();
+        assert_eq!(d.stream_position().unwrap(), 6);
+        assert_eq!(d.seek(SeekFrom::End(0)).unwrap(), 10);
+        assert_eq!(d.seek(SeekFrom::Current(-3)).unwrap(), 7);
+        assert!(d.seek(SeekFrom::Current(-8)).is_err());
+    }
+}
