@@ -422,9 +422,9 @@ _INTERRUPT_SCRIPT = r"""
 import _thread, os, sys, threading, time
 import accalign
 
-long = sys.argv[1].replace('duration_s = 5.0', 'duration_s = 1000.0').replace('imu_hz = 50.0', 'imu_hz = 1000.0')
+long = sys.argv[1].replace('duration_s = 5.0', 'duration_s = 20000.0').replace('imu_hz = 50.0', 'imu_hz = 1000.0')
 out = os.path.join(sys.argv[2], "long.mcap")
-threading.Timer(0.3, _thread.interrupt_main).start()
+threading.Timer(0.1, _thread.interrupt_main).start()
 t0 = time.monotonic()
 try:
     accalign.simulate(long, output=out)
@@ -449,5 +449,5 @@ def test_ctrl_c_stops_a_run_and_leaves_no_file(tmp_path):
     assert run.returncode == 0, run.stderr
     lines = run.stdout.splitlines()
     assert lines[0].startswith("interrupted"), run.stdout
-    assert lines[1] == "[]", run.stdout  # stopped: a finished run (2M samples) leaves two files
+    assert lines[1] == "[]", run.stdout  # stopped: a finished run (20M samples) leaves two files
     assert lines[2] == "again 1001", run.stdout
