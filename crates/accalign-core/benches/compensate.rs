@@ -16,6 +16,7 @@
 //! skips criterion.
 
 use std::hint::black_box;
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use accalign_core::compensate::{Compensated, Compensator};
@@ -25,7 +26,7 @@ use accalign_core::motion::{NavState, PaperMotion, d_exact};
 use accalign_core::{Ellipsoid, WGS84};
 use criterion::{Criterion, Throughput};
 
-/// Samples of the streamed set (≈ 190 MB of inputs and outputs with the full record).
+/// Samples of the streamed set (176 MB of inputs; outputs of 50 MB to 210 MB per loop).
 const N_STREAM: usize = 1 << 20;
 /// Samples of the in-cache set.
 const N_CACHE: usize = 4096;
@@ -180,56 +181,64 @@ fn gravity_only(ell: &Ellipsoid, inp: &[Input], out: &mut [f64]) {
     }
 }
 
-/// The loops measured, as (name, what it computes, function over `n` samples).
+/// One loop measured: its name and a pass over all `n` samples.
 struct Case {
     name: &'static str,
     run: Box<dyn FnMut()>,
 }
 
 fn cases(n: usize) -> Vec<Case> {
-    let inp: &'static [Input] = Vec::leak(flight(n));
+    let inp: Rc<[Input]> = flight(n).into();
     let comp = Compensator::default();
     let ell = WGS84;
-    let full = || Vec::leak(vec![Compensated::default(); n]);
-    let min = || Vec::leak(vec![MinimalOut::default(); n]);
-    let (o1, o2, o3) = (full(), full(), full());
-    let (m1, m2, m3) = (min(), min(), min());
-    let g1 = Vec::leak(vec![0.0; n]);
+    let full = || vec![Compensated::default(); n];
+    let min = || vec![MinimalOut::default(); n];
+    let case = |name, run: Box<dyn FnMut()>| Case { name, run };
+    let (i1, i2, i3, i4, i5, i6, i7) = (
+        inp.clone(),
+        inp.clone(),
+        inp.clone(),
+        inp.clone(),
+        inp.clone(),
+        inp.clone(),
+        inp,
+    );
+    let (mut o1, mut o2, mut o3) = (full(), full(), full());
+    let (mut m1, mut m2, mut m3) = (min(), min(), min());
+    let mut g1 = vec![0.0; n];
     let mut cache1 = GravityCache::new();
     let mut cache2 = GravityCache::new();
     vec![
-        Case {
-            name: "floor_full",
-            run: Box::new(move || floor_full(black_box(inp), black_box(&mut o1[..]))),
-        },
-        Case {
-            name: "compensate",
-            run: Box::new(move || compensate_full(&comp, black_box(inp), black_box(&mut o2[..]))),
-        },
-        Case {
-            name: "compensate_cached",
-            run: Box::new(move || {
-                compensate_full_cached(&comp, &mut cache1, black_box(inp), black_box(&mut o3[..]))
+        case(
+            "floor_full",
+            Box::new(move || floor_full(black_box(&i1), black_box(&mut o1))),
+        ),
+        case(
+            "compensate",
+            Box::new(move || compensate_full(&comp, black_box(&i2), black_box(&mut o2))),
+        ),
+        case(
+            "compensate_cached",
+            Box::new(move || {
+                compensate_full_cached(&comp, &mut cache1, black_box(&i3), black_box(&mut o3))
             }),
-        },
-        Case {
-            name: "floor_minimal",
-            run: Box::new(move || floor_minimal(black_box(inp), black_box(&mut m1[..]))),
-        },
-        Case {
-            name: "minimal",
-            run: Box::new(move || minimal(&ell, black_box(inp), black_box(&mut m2[..]))),
-        },
-        Case {
-            name: "minimal_cached",
-            run: Box::new(move || {
-                minimal_cached(&ell, &mut cache2, black_box(inp), black_box(&mut m3[..]))
-            }),
-        },
-        Case {
-            name: "gravity_only",
-            run: Box::new(move || gravity_only(&ell, black_box(inp), black_box(&mut g1[..]))),
-        },
+        ),
+        case(
+            "floor_minimal",
+            Box::new(move || floor_minimal(black_box(&i4), black_box(&mut m1))),
+        ),
+        case(
+            "minimal",
+            Box::new(move || minimal(&ell, black_box(&i5), black_box(&mut m2))),
+        ),
+        case(
+            "minimal_cached",
+            Box::new(move || minimal_cached(&ell, &mut cache2, black_box(&i6), black_box(&mut m3))),
+        ),
+        case(
+            "gravity_only",
+            Box::new(move || gravity_only(&ell, black_box(&i7), black_box(&mut g1))),
+        ),
     ]
 }
 

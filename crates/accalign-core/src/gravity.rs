@@ -207,7 +207,7 @@ pub fn gravity_ned(ell: &Ellipsoid, lat_rad: f64, h_m: f64, deflection: Deflecti
 
 /// Normal gravity of a moving point, evaluated exactly only every few tens of metres: the
 /// magnitude and its first and second derivatives in latitude and height are computed at a
-/// base point (the closed form costs three `atan2`, five `sqrt` and four `sin`/`cos`), and
+/// base point (the closed form costs an `atan2`, five `sqrt` and five `sin`/`cos`), and
 /// reused as the expansion `γ0 + γ_φ Δφ + γ_h Δh + ½ γ_φφ Δφ² + γ_φh Δφ Δh + ½ γ_hh Δh²`
 /// while the point
 /// stays within [`Self::MAX_DLAT_RAD`] (≈ 320 m) and [`Self::MAX_DH_M`] of it. A 200 Hz IMU at
