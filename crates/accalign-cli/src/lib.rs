@@ -22,6 +22,7 @@
 //! | [`readers`] | PSINS and CSV IMU text files |
 //! | [`calibration`] | static poses, leveling, two-position calibration, the calibration file |
 //! | [`units`] | quantities with unit suffixes on the command line |
+//! | [`fuzzing`] | entry points on arbitrary bytes for the fuzzers and the property harness |
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -30,6 +31,7 @@ pub mod calibration;
 pub mod cli;
 pub mod commands;
 pub mod error;
+pub mod fuzzing;
 pub mod gravity_check;
 pub mod input;
 pub mod interrupt;

@@ -7,12 +7,11 @@
 //! * Lines starting with `#` and blank lines are skipped; the separator is a comma.
 //! * The vectors are in the axes given with `--axes` (default FRD) and converted to FRD.
 
-use std::fs::File;
-use std::io::{BufRead, BufReader, Lines};
-use std::path::{Path, PathBuf};
+use std::io::BufRead;
+use std::path::Path;
 
-use super::{ImuRecord, SensorAxes, seconds_to_ns};
-use crate::error::{Error, Result};
+use super::{ImuRecord, SensorAxes, TextLines, seconds_to_ns};
+use crate::error::Result;
 
 /// How to read a CSV file.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,9 +76,7 @@ impl Columns {
 
 /// A CSV file being read sample by sample.
 pub struct CsvReader {
-    path: PathBuf,
-    lines: Lines<BufReader<File>>,
-    line_no: usize,
+    lines: TextLines,
     columns: Option<Columns>,
     opts: CsvOptions,
     done: bool,
@@ -88,49 +85,39 @@ pub struct CsvReader {
 impl CsvReader {
     /// Opens `path` (exit 66 if it cannot be read).
     pub fn open(path: &Path, opts: CsvOptions) -> Result<Self> {
-        let file = File::open(path).map_err(|e| Error::input_io(path, &e))?;
-        Ok(Self {
-            path: path.to_owned(),
-            lines: BufReader::new(file).lines(),
-            line_no: 0,
+        Ok(Self::with_lines(TextLines::open(path, '#')?, opts))
+    }
+
+    /// Reads CSV text from `reader`, naming it `name` in errors.
+    pub fn from_reader(name: &Path, reader: Box<dyn BufRead + Send>, opts: CsvOptions) -> Self {
+        Self::with_lines(TextLines::new(name, reader, '#'), opts)
+    }
+
+    fn with_lines(lines: TextLines, opts: CsvOptions) -> Self {
+        Self {
+            lines,
             columns: None,
             opts,
             done: false,
-        })
-    }
-
-    fn error(&self, what: &str) -> Error {
-        Error::data(format!(
-            "{}: line {}: {what}",
-            self.path.display(),
-            self.line_no
-        ))
+        }
     }
 
     /// The next data line, having consumed a header if it is the first line.
     fn next_data_line(&mut self) -> Result<Option<String>> {
-        loop {
-            let Some(line) = self.lines.next() else {
-                return Ok(None);
-            };
-            self.line_no += 1;
-            let line = line.map_err(|e| self.error(&e.to_string()))?;
-            let text = line.trim();
-            if text.is_empty() || text.starts_with('#') {
-                continue;
-            }
+        while let Some(text) = self.lines.next_line()? {
             if self.columns.is_none() {
-                match Columns::from_header(text) {
+                match Columns::from_header(&text) {
                     Some(Ok(c)) => {
                         self.columns = Some(c);
                         continue;
                     }
-                    Some(Err(e)) => return Err(self.error(&e)),
+                    Some(Err(e)) => return Err(self.lines.error(&e)),
                     None => self.columns = Some(Columns::POSITIONAL),
                 }
             }
-            return Ok(Some(text.to_owned()));
+            return Ok(Some(text));
         }
+        Ok(None)
     }
 
     fn record(&self, text: &str) -> Result<ImuRecord> {
@@ -138,7 +125,7 @@ impl CsvReader {
         let fields: Vec<&str> = text.split(',').map(str::trim).collect();
         let num = |i: usize| -> Result<f64> {
             let f = fields.get(i).ok_or_else(|| {
-                self.error(&format!(
+                self.lines.error(&format!(
                     "expected at least {} fields, found {}",
                     i + 1,
                     fields.len()
@@ -147,11 +134,9 @@ impl CsvReader {
             f.parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| self.error(&format!("'{f}' is not a finite number")))
+                .ok_or_else(|| self.lines.error(&format!("'{f}' is not a finite number")))
         };
-        let t_ns = seconds_to_ns(num(c.t)?, &|| {
-            format!("{}: line {}", self.path.display(), self.line_no)
-        })?;
+        let t_ns = seconds_to_ns(num(c.t)?, &|| self.lines.place())?;
         let a = [num(c.accel[0])?, num(c.accel[1])?, num(c.accel[2])?];
         // Positional files may stop after az: no rates then.
         let gyro = match c.gyro {
@@ -194,13 +179,10 @@ impl Iterator for CsvReader {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::Write;
 
     fn read(text: &str, opts: CsvOptions) -> Result<Vec<ImuRecord>> {
-        let mut f = tempfile::NamedTempFile::new().map_err(|e| Error::internal(e.to_string()))?;
-        f.write_all(text.as_bytes())
-            .map_err(|e| Error::internal(e.to_string()))?;
-        CsvReader::open(f.path(), opts)?.collect()
+        let reader = Box::new(std::io::Cursor::new(text.as_bytes().to_vec()));
+        CsvReader::from_reader(Path::new("test.csv"), reader, opts).collect()
     }
 
     #[test]

@@ -5,6 +5,10 @@
 pub mod csv;
 pub mod psins;
 
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+
 use accalign_core::frames::{Body, Vector};
 use nalgebra::Matrix3;
 
@@ -78,6 +82,74 @@ pub(crate) fn seconds_to_ns(t_s: f64, place: &dyn Fn() -> String) -> Result<u64>
         )));
     }
     Ok((t_s * 1e9).round() as u64)
+}
+
+/// Longest line a text reader accepts (bytes): a file without line breaks fails here instead
+/// of being read into memory whole.
+pub const MAX_LINE_BYTES: usize = 64 * 1024;
+
+/// The numbered lines of a text file, blank lines and comment lines skipped, each at most
+/// [`MAX_LINE_BYTES`] long and UTF-8.
+pub(crate) struct TextLines {
+    name: PathBuf,
+    reader: Box<dyn BufRead + Send>,
+    comment: char,
+    line_no: usize,
+    buf: Vec<u8>,
+}
+
+impl TextLines {
+    /// Opens `path` (exit 66 if it cannot be read).
+    pub(crate) fn open(path: &Path, comment: char) -> Result<Self> {
+        let file = File::open(path).map_err(|e| Error::input_io(path, &e))?;
+        Ok(Self::new(path, Box::new(BufReader::new(file)), comment))
+    }
+
+    /// Lines of `reader`, named `name` in error messages.
+    pub(crate) fn new(name: &Path, reader: Box<dyn BufRead + Send>, comment: char) -> Self {
+        Self {
+            name: name.to_owned(),
+            reader,
+            comment,
+            line_no: 0,
+            buf: Vec::new(),
+        }
+    }
+
+    /// `file: line N` of the line read last.
+    pub(crate) fn place(&self) -> String {
+        format!("{}: line {}", self.name.display(), self.line_no)
+    }
+
+    /// An exit-65 error at the line read last.
+    pub(crate) fn error(&self, what: &str) -> Error {
+        Error::data(format!("{}: {what}", self.place()))
+    }
+
+    /// The next line that is neither blank nor a comment, trimmed; `None` at the end.
+    pub(crate) fn next_line(&mut self) -> Result<Option<String>> {
+        loop {
+            self.buf.clear();
+            let limit = MAX_LINE_BYTES as u64 + 1;
+            let n = (&mut self.reader)
+                .take(limit)
+                .read_until(b'\n', &mut self.buf)
+                .map_err(|e| Error::data(format!("{}: {e}", self.name.display())))?;
+            if n == 0 {
+                return Ok(None);
+            }
+            self.line_no += 1;
+            if self.buf.len() > MAX_LINE_BYTES {
+                return Err(self.error(&format!("longer than {MAX_LINE_BYTES} bytes")));
+            }
+            let text = std::str::from_utf8(&self.buf)
+                .map_err(|_| self.error("not UTF-8 text"))?
+                .trim();
+            if !(text.is_empty() || text.starts_with(self.comment)) {
+                return Ok(Some(text.to_owned()));
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -14,11 +14,10 @@
 //! Sample `i` is at `t0 + (i + 1) Δt`, the end of its increment interval. Body axes are
 //! X right, Y forward, Z up ([`SensorAxes::Rfu`]); records are converted to FRD.
 
-use std::fs::File;
-use std::io::{BufRead, BufReader, Lines};
-use std::path::{Path, PathBuf};
+use std::io::BufRead;
+use std::path::Path;
 
-use super::{ImuRecord, SensorAxes, seconds_to_ns};
+use super::{ImuRecord, SensorAxes, TextLines, seconds_to_ns};
 use crate::error::{Error, Result};
 use crate::msg::sample::GeoPosition;
 
@@ -45,33 +44,19 @@ pub struct PsinsHeader {
 
 /// The numbered, comment-skipping lines of a PSINS file.
 struct RowSource {
-    path: PathBuf,
-    lines: Lines<BufReader<File>>,
-    line_no: usize,
+    lines: TextLines,
 }
 
 impl RowSource {
     fn error(&self, what: &str) -> Error {
-        Error::data(format!(
-            "{}: line {}: {what}",
-            self.path.display(),
-            self.line_no
-        ))
+        self.lines.error(what)
     }
 
     /// The next non-comment line as six numbers, or `None` at the end.
     fn next_row(&mut self) -> Result<Option<[f64; 6]>> {
-        loop {
-            let Some(line) = self.lines.next() else {
-                return Ok(None);
-            };
-            self.line_no += 1;
-            let line = line.map_err(|e| self.error(&e.to_string()))?;
-            let text = line.trim();
-            if text.is_empty() || text.starts_with('%') {
-                continue;
-            }
-            return self.six_numbers(text).map(Some);
+        match self.lines.next_line()? {
+            Some(text) => self.six_numbers(&text).map(Some),
+            None => Ok(None),
         }
     }
 
@@ -132,12 +117,16 @@ pub struct PsinsReader {
 impl PsinsReader {
     /// Opens `path` and reads its header (exit 66 if unreadable, 65 if malformed).
     pub fn open(path: &Path) -> Result<Self> {
-        let file = File::open(path).map_err(|e| Error::input_io(path, &e))?;
-        let mut rows = RowSource {
-            path: path.to_owned(),
-            lines: BufReader::new(file).lines(),
-            line_no: 0,
-        };
+        Self::with_lines(TextLines::open(path, '%')?)
+    }
+
+    /// Reads the file's text from `reader`, naming it `name` in errors (exit 65 if malformed).
+    pub fn from_reader(name: &Path, reader: Box<dyn BufRead + Send>) -> Result<Self> {
+        Self::with_lines(TextLines::new(name, reader, '%'))
+    }
+
+    fn with_lines(lines: TextLines) -> Result<Self> {
+        let mut rows = RowSource { lines };
         let header = rows.header()?;
         Ok(Self {
             rows,
@@ -166,7 +155,7 @@ impl PsinsReader {
         let f: [f64; 3] =
             std::array::from_fn(|i| row[3 + i] * h.accel_ug_s_per_count[i] * 1e-6 * h.g_mps2 / dt);
         let t_s = h.t0_s + (self.index + 1) as f64 * dt;
-        let place = || format!("{}: line {}", self.rows.path.display(), self.rows.line_no);
+        let place = || self.rows.lines.place();
         Ok(ImuRecord {
             t_ns: seconds_to_ns(t_s, &place)?,
             f_mps2: SensorAxes::Rfu.to_frd(f),

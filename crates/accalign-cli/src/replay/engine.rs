@@ -55,6 +55,22 @@ pub trait Sink {
     fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()>;
 }
 
+/// A sink that drops every result: the engine's own cost, or a run for its summary only.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Discard;
+
+impl Sink for Discard {
+    fn copy(&mut self, _: &LogMessage) -> Result<()> {
+        Ok(())
+    }
+    fn sample(&mut self, _: &SampleOut<'_>) -> Result<()> {
+        Ok(())
+    }
+    fn alignment(&mut self, _: TimeNs, _: &AlignmentRecord) -> Result<()> {
+        Ok(())
+    }
+}
+
 /// Running statistics of one D term (mGal).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TermStats {

@@ -20,7 +20,7 @@ use accalign_core::frames::{Body, Rotation};
 use accalign_core::gravity::GravityModel;
 use accalign_core::motion::DModel;
 
-pub use engine::{Engine, EngineResult, SampleOut, Sink};
+pub use engine::{Discard, Engine, EngineResult, SampleOut, Sink};
 pub use nav::NavOptions;
 
 use crate::error::{Error, Result};

@@ -181,6 +181,13 @@ impl Summary {
     ) -> Result<Self> {
         let r = &engine.result;
         let mut warnings = roles.warnings.clone();
+        if stats.truncated {
+            warnings.push(
+                "the log ends inside a record (truncated, or still being written): \
+                 the messages before the cut were replayed"
+                    .into(),
+            );
+        }
         let (est, active) = match r.accumulator.solve_bounded(&opts.states, &opts.bounds) {
             Ok(b) => (engine.with_robust_sigma(b.estimate), b.active),
             Err(e) => {
