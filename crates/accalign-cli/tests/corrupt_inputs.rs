@@ -118,3 +118,35 @@ fn mutated_logs_never_panic() {
         }
     }
 }
+
+/// One flipped bit in a message of an uncompressed chunk decodes fine; the chunk's CRC catches
+/// it on both reading paths (exit 65) instead of replaying a wrong value.
+#[test]
+fn a_damaged_chunk_fails_its_crc_on_both_paths() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let msgs = resting_imu(0, 1_000_000_000, 300, 9.81);
+    let payload = msgs[100].2.clone();
+    for (name, options) in [
+        ("indexed", indexed_options().compression(None)),
+        ("linear", no_summary_options().compression(None)),
+    ] {
+        let path = dir.path().join(format!("{name}.mcap"));
+        write_mcap(&path, options, &[Channel::imu("/imu")], &msgs);
+        let mut bytes = std::fs::read(&path).expect("read");
+        let at = bytes
+            .windows(payload.len())
+            .position(|w| w == payload.as_slice())
+            .expect("payload in file");
+        bytes[at + payload.len() - 1] ^= 0x01; // the last byte of its acceleration z
+        std::fs::write(&path, &bytes).expect("write");
+        let out = accalign()
+            .args(["replay", "--position", "45,7,0", "--no-copy-input", "-o"])
+            .arg(dir.path().join(format!("{name}.out.mcap")))
+            .arg(&path)
+            .output()
+            .expect("run");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(65), "{name}: {stderr}");
+        assert!(stderr.contains("Chunk CRC failed"), "{name}: {stderr}");
+    }
+}

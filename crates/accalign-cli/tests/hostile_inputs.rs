@@ -361,6 +361,11 @@ fn four_gib_length_claims_are_not_allocated() {
     cases.push(("chunk_index_uncompressed", b.clone()));
     patch_u64(&mut b, sizes, FOUR_GIB);
     cases.push(("chunk_index_compressed", b));
+    // The header's profile string claims 4 GiB − 1 bytes (found by the replay fuzz target:
+    // mcap reserved the claimed length before reading it).
+    let mut b = plain.clone();
+    b[HEADER_END + 9..HEADER_END + 13].copy_from_slice(&u32::MAX.to_le_bytes());
+    cases.push(("header_string", b));
     for (name, bytes) in cases {
         let line = fails(&write(&format!("{name}.mcap"), &bytes), 65);
         assert!(
@@ -368,4 +373,12 @@ fn four_gib_length_claims_are_not_allocated() {
             "{name}: {line}"
         );
     }
+    // A schema name in the summary claims 4 GiB − 1 bytes: the summary is unreadable, the
+    // data section is intact and is read front to back.
+    let mut b = indexed.clone();
+    b[footer + 25..footer + 29].copy_from_slice(&[0; 4]);
+    let schema = find_record(&b, summary_start, 0x03) + 9;
+    b[schema + 2..schema + 6].copy_from_slice(&u32::MAX.to_le_bytes());
+    let s = succeeds(&write("summary_schema.mcap", &b));
+    assert!(count(&s, "imu_compensated") > 300, "{s}");
 }

@@ -21,7 +21,9 @@
 //! linear pass that lists the channels. A file cut off in the middle of a record is read up to
 //! the cut: [`LogInfo::truncated`] and [`StreamStats::truncated`] say so.
 
+mod crc;
 mod info;
+mod lengths;
 mod reader;
 mod reorder;
 mod roles;
@@ -145,6 +147,9 @@ impl Input {
             Err(mcap::McapError::BadMagic) => Access::Linear(LinearReason::SummaryUnreadable(
                 "no end magic: the file is truncated or still being written".into(),
             )),
+            Err(mcap::McapError::Io(e)) => {
+                Access::Linear(LinearReason::SummaryUnreadable(e.to_string()))
+            }
             Err(e) => Access::Linear(LinearReason::SummaryUnreadable(e.to_string())),
         };
         let info = scan(path, meta.len(), access, options.max_record_bytes)?;

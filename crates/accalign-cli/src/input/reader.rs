@@ -18,11 +18,16 @@ use mcap::sans_io::{
 };
 
 use super::LogMessage;
+use super::crc::{self, ChunkHash, HashingZstd};
+use super::lengths;
 use crate::error::{Error, Result};
 
 /// Describes an MCAP-layer failure on `path`: I/O trouble is exit 66, anything else 65.
 pub fn mcap_error(path: &Path, err: McapError) -> Error {
     match err {
+        McapError::Io(e) if e.kind() == std::io::ErrorKind::InvalidData => {
+            Error::data(format!("{}: corrupt MCAP: {e}", path.display()))
+        }
         McapError::Io(e) => Error::input_io(path, &e),
         McapError::BadMagic => Error::data(format!(
             "{}: not an MCAP file (bad magic bytes)",
@@ -38,6 +43,7 @@ pub fn read_summary(
     file_len: u64,
     record_limit: usize,
 ) -> std::result::Result<Option<mcap::Summary>, McapError> {
+    check_summary_lengths(file, file_len, record_limit)?;
     let options = SummaryReaderOptions::default()
         .with_file_size(file_len)
         .with_record_length_limit(record_limit);
@@ -57,6 +63,40 @@ pub fn read_summary(
     Ok(reader.finish())
 }
 
+/// Footer record (opcode, length, summary start, summary offset start, CRC) and end magic.
+const FOOTER_AND_MAGIC: u64 = 1 + 8 + 8 + 8 + 4 + 8;
+
+/// Walks the summary section that the footer points to, checking each record's length and
+/// the lengths inside it ([`lengths::check`]) before mcap's summary reader parses it. A file
+/// without a readable footer or summary is left to that reader to report.
+fn check_summary_lengths(
+    file: &mut File,
+    file_len: u64,
+    record_limit: usize,
+) -> std::result::Result<(), McapError> {
+    let Some(footer_at) = file_len.checked_sub(FOOTER_AND_MAGIC) else {
+        return Ok(());
+    };
+    let mut footer = [0u8; 17];
+    file.seek(SeekFrom::Start(footer_at))?;
+    file.read_exact(&mut footer)?;
+    let summary_start = u64::from_le_bytes(footer[9..17].try_into().unwrap_or_default());
+    let size = footer_at.saturating_sub(summary_start);
+    if footer[0] != op::FOOTER || summary_start == 0 || size as usize > record_limit {
+        return Ok(());
+    }
+    let mut summary = vec![0u8; size as usize];
+    file.seek(SeekFrom::Start(summary_start))?;
+    file.read_exact(&mut summary)?;
+    walk_records(&summary, lengths::check).map_err(|e| match e {
+        McapError::UnexpectedEoc => McapError::Io(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            "the summary section ends in the middle of a record",
+        )),
+        other => other,
+    })
+}
+
 fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
     loop {
         match source.read(buf) {
@@ -66,13 +106,28 @@ fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usiz
     }
 }
 
-/// Indexed reading in log-time order.
+/// Where a chunk's compressed data starts, where its record starts, how it is compressed.
+struct ChunkPlace {
+    data_offset: u64,
+    record_offset: u64,
+    compression: String,
+    uncompressed_size: u64,
+}
+
+/// Offset of `uncompressed_crc` in a chunk record: opcode, length, start and end time,
+/// uncompressed size.
+const CHUNK_CRC_AT: usize = 1 + 8 + 8 + 8 + 8;
+
+/// Indexed reading in log-time order, every chunk's CRC checked.
 pub struct IndexedSource {
     path: PathBuf,
     file: File,
     file_len: u64,
     reader: IndexedReader,
+    chunks: Vec<ChunkPlace>,
+    hash: ChunkHash,
     chunk: Vec<u8>,
+    scratch: Vec<u8>,
 }
 
 impl IndexedSource {
@@ -94,38 +149,100 @@ impl IndexedSource {
         if let Some(topics) = topics {
             options = options.include_topics(topics);
         }
-        let reader =
+        let mut reader =
             IndexedReader::new_with_options(summary, options).map_err(|e| mcap_error(path, e))?;
+        let hash = ChunkHash::default();
+        reader
+            .add_decompressor(HashingZstd::new(hash.clone()))
+            .map_err(|e| mcap_error(path, e))?;
+        let mut chunks = summary
+            .chunk_indexes
+            .iter()
+            .map(|c| {
+                Ok(ChunkPlace {
+                    data_offset: c.compressed_data_offset()?,
+                    record_offset: c.chunk_start_offset,
+                    compression: c.compression.clone(),
+                    uncompressed_size: c.uncompressed_size,
+                })
+            })
+            .collect::<std::result::Result<Vec<_>, McapError>>()
+            .map_err(|e| mcap_error(path, e))?;
+        chunks.sort_by_key(|c| c.data_offset);
         Ok(Self {
             path: path.to_owned(),
             file,
             file_len,
             reader,
+            chunks,
+            hash,
             chunk: Vec::new(),
+            scratch: Vec::new(),
         })
     }
 
+    fn corrupt(&self, what: &str) -> Error {
+        Error::data(format!("{}: corrupt MCAP: {what}", self.path.display()))
+    }
+
+    /// Reads the chunk whose data starts at `offset` (`length` bytes) with its record header,
+    /// hands the data to the reader and checks the chunk's CRC.
     fn load_chunk(&mut self, offset: u64, length: usize) -> Result<()> {
+        let i = self
+            .chunks
+            .binary_search_by_key(&offset, |c| c.data_offset)
+            .map_err(|_| self.corrupt(&format!("no chunk index for data at byte {offset}")))?;
+        let start = self.chunks[i].record_offset;
+        let header = usize::try_from(offset - start).unwrap_or(usize::MAX);
         let fits = u64::try_from(length)
             .ok()
             .and_then(|l| offset.checked_add(l))
             .is_some_and(|end| end <= self.file_len);
-        if !fits {
-            return Err(Error::data(format!(
-                "{}: corrupt MCAP: chunk index points past the end of the file (offset {offset}, {length} bytes, file {} bytes)",
-                self.path.display(),
+        if !fits || header < CHUNK_CRC_AT + 4 {
+            return Err(self.corrupt(&format!(
+                "chunk index points past the end of the file (offset {offset}, {length} bytes, file {} bytes)",
                 self.file_len
             )));
         }
-        self.chunk.resize(length, 0);
+        self.chunk.resize(header + length, 0);
         let read = self
             .file
-            .seek(SeekFrom::Start(offset))
+            .seek(SeekFrom::Start(start))
             .and_then(|_| self.file.read_exact(&mut self.chunk));
         read.map_err(|e| Error::input_io(&self.path, &e))?;
+        let saved = u32::from_le_bytes(
+            self.chunk[CHUNK_CRC_AT..CHUNK_CRC_AT + 4]
+                .try_into()
+                .unwrap_or_default(),
+        );
+        self.hash.take();
         self.reader
-            .insert_chunk_record_data(offset, &self.chunk)
-            .map_err(|e| mcap_error(&self.path, e))
+            .insert_chunk_record_data(offset, &self.chunk[header..])
+            .map_err(|e| mcap_error(&self.path, e))?;
+        let calculated = self.calculated_crc(i, header)?;
+        crc::check(saved, calculated)
+            .map_err(|e| self.corrupt(&format!("chunk at byte {start}: {e}")))
+    }
+
+    /// The CRC of chunk `i`'s uncompressed data (its data at `header` in the buffer).
+    fn calculated_crc(&mut self, i: usize, header: usize) -> Result<u32> {
+        let place = &self.chunks[i];
+        let data = &self.chunk[header..];
+        Ok(match place.compression.as_str() {
+            "" => crc32fast::hash(data),
+            "zstd" => self.hash.take(),
+            compression => {
+                decompress_chunk(
+                    compression,
+                    place.uncompressed_size,
+                    data,
+                    &mut self.scratch,
+                    usize::MAX,
+                )
+                .map_err(|e| mcap_error(&self.path, e))?;
+                crc32fast::hash(&self.scratch)
+            }
+        })
     }
 
     /// The next message, `None` at the end.
@@ -222,16 +339,24 @@ impl Links {
         data: &[u8],
     ) -> std::result::Result<(), McapError> {
         let mut buf = std::mem::take(&mut self.chunk);
-        let records = match decompress_chunk(header, data, &mut buf, self.record_limit) {
+        let decompressed = decompress_chunk(
+            &header.compression,
+            header.uncompressed_size,
+            data,
+            &mut buf,
+            self.record_limit,
+        );
+        let records = match decompressed {
             Ok(()) => {
                 let body: &[u8] = if header.compression.is_empty() {
                     data
                 } else {
                     &buf
                 };
+                crc::check(header.uncompressed_crc, crc32fast::hash(body))?;
                 walk_records(body, |opcode, rec| match opcode {
                     op::CHUNK => Err(McapError::UnexpectedEoc),
-                    _ => self.on_record(mcap::parse_record(opcode, rec)?),
+                    _ => self.on_record(lengths::parse(opcode, rec)?),
                 })
             }
             Err(e) => Err(e),
@@ -247,7 +372,7 @@ impl Links {
         if self.past_data_end {
             return Ok(());
         }
-        match mcap::parse_record(opcode, data)? {
+        match lengths::parse(opcode, data)? {
             Record::Chunk { header, data } => self.on_chunk(&header, &data),
             record => self.on_record(record),
         }
@@ -257,17 +382,18 @@ impl Links {
 /// Decompresses a chunk into `out` (left empty for an uncompressed chunk, which is read in
 /// place). The declared uncompressed size must be at most `limit` and must match.
 fn decompress_chunk(
-    header: &ChunkHeader,
+    compression: &str,
+    uncompressed_size: u64,
     data: &[u8],
     out: &mut Vec<u8>,
     limit: usize,
 ) -> std::result::Result<(), McapError> {
-    let size = usize::try_from(header.uncompressed_size)
+    let size = usize::try_from(uncompressed_size)
         .ok()
         .filter(|s| *s <= limit)
-        .ok_or(McapError::ChunkTooLarge(header.uncompressed_size))?;
+        .ok_or(McapError::ChunkTooLarge(uncompressed_size))?;
     out.clear();
-    let produced = match header.compression.as_str() {
+    let produced = match compression {
         "" => data.len(),
         "zstd" => {
             out.reserve(size);
