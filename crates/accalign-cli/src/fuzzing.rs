@@ -12,6 +12,8 @@ use std::path::Path;
 
 use mcap::records::MessageHeader;
 
+use crate::calibration::file::AppliedModel;
+use crate::commands::simulate::parse_scenario;
 use crate::error::{Error, Result};
 use crate::msg::DecodeError;
 use crate::msg::json::{JsonImu, JsonMessage, JsonTime, LocationFix, NavState, Ned3};
@@ -24,6 +26,7 @@ use crate::readers::csv::{CsvOptions, CsvReader};
 use crate::readers::psins::PsinsReader;
 use crate::replay::summary::Summary;
 use crate::replay::{Discard, ReplayOptions, replay};
+use crate::simulate::trajectory::Trajectory;
 
 /// A fuzz target: which entry point the bytes go to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,16 +41,22 @@ pub enum Target {
     Csv,
     /// The replay of an MCAP log ([`replay_bytes`]).
     Replay,
+    /// The calibration file of `accalign apply` ([`calibration_file`]).
+    Calibration,
+    /// The scenario file of `accalign simulate` ([`scenario`]).
+    Scenario,
 }
 
 impl Target {
     /// Every target with its name (the file name in `fuzz/fuzz_targets/`).
-    pub const ALL: [(&'static str, Target); 5] = [
+    pub const ALL: [(&'static str, Target); 7] = [
         ("cdr", Target::Cdr),
         ("json", Target::Json),
         ("psins", Target::Psins),
         ("csv", Target::Csv),
         ("replay", Target::Replay),
+        ("calibration", Target::Calibration),
+        ("scenario", Target::Scenario),
     ];
 
     /// Feeds `data` to the target's entry point; `Err` carries the error of a rejected input.
@@ -64,6 +73,8 @@ impl Target {
             Target::Psins => psins(data).map(drop),
             Target::Csv => csv(data).map(drop),
             Target::Replay => replay_bytes(data).map(drop),
+            Target::Calibration => calibration_file(data).map(drop),
+            Target::Scenario => scenario(data),
         }
     }
 
@@ -75,6 +86,8 @@ impl Target {
             Target::Psins => vec![PSINS_SEED.as_bytes().to_vec()],
             Target::Csv => vec![CSV_SEED.as_bytes().to_vec()],
             Target::Replay => vec![mcap_seed(true), mcap_seed(false)],
+            Target::Calibration => vec![CALIBRATION_SEED.as_bytes().to_vec()],
+            Target::Scenario => vec![SCENARIO_SEED.as_bytes().to_vec()],
         }
     }
 }
@@ -130,6 +143,25 @@ fn count_records<T>(records: impl Iterator<Item = Result<T>>) -> Result<usize> {
         n += 1;
     }
     Ok(n)
+}
+
+fn utf8<'a>(data: &'a [u8], name: &str) -> Result<&'a str> {
+    std::str::from_utf8(data).map_err(|e| Error::data(format!("{name}: not UTF-8: {e}")))
+}
+
+/// Reads `data` as a calibration file of `accalign apply`.
+pub fn calibration_file(data: &[u8]) -> Result<AppliedModel> {
+    let name = "fuzz.json";
+    AppliedModel::from_json(utf8(data, name)?, Path::new(name))
+}
+
+/// Reads `data` as a scenario file of `accalign simulate` and plans its trajectory.
+pub fn scenario(data: &[u8]) -> Result<()> {
+    let name = "fuzz.toml";
+    let scenario = parse_scenario(Path::new(name), utf8(data, name)?)?;
+    Trajectory::new(&scenario)
+        .map(drop)
+        .map_err(|e| Error::data(format!("{name}: {}", e.0)))
 }
 
 /// Replays `data` as an MCAP log (written to a temporary file) with the default options into
@@ -247,6 +279,39 @@ const PSINS_SEED: &str = "% seed\n0 0 -90.6 0 0 0\n34.246048 108.909664 380 0 10
 
 const CSV_SEED: &str = "# seed\nt,ax,ay,az,gx,gy,gz\n0,0.01,0,-9.81,0,0,1e-5\n\
 0.01,0.02,0,-9.80,0,0,1e-5\n0.02,0,0.01,-9.81,1e-5,0,0\n";
+
+const CALIBRATION_SEED: &str = r#"{"schema": "accalign.Calibration", "axes": "FRD",
+"bias_mps2": [0.001, -0.002, 0.0005],
+"error_matrix": [[1e-4, 2e-4, 0], [0, -5e-5, 1e-4], [0, 0, 2e-4]]}"#;
+
+const SCENARIO_SEED: &str = r#"name = "seed"
+seed = 1
+[start]
+latitude_deg = 55.0
+longitude_deg = 3.0
+height_m = 45.0
+speed_mps = 6.0
+course_deg = 30.0
+[rates]
+imu_hz = 100.0
+gnss_hz = 10.0
+[accelerometer]
+bias_mg = [0.5, 0.3, -0.8]
+[[segment]]
+type = "straight"
+duration_s = 20.0
+[[segment]]
+type = "swing"
+duration_s = 40.0
+roll_amplitude_deg = 6.0
+roll_period_s = 9.0
+heave_amplitude_m = 1.5
+heave_period_s = 8.0
+[[segment]]
+type = "turn"
+heading_change_deg = 40.0
+duration_s = 60.0
+"#;
 
 /// A four-second resting log: IMU at 25 Hz, fix at 5 Hz; zstd chunks with a summary
 /// (`compressed`), or plain chunks without one (the linear reading path).

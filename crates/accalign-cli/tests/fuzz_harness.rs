@@ -96,6 +96,9 @@ fn seeds_are_valid_inputs() {
         Ok(3)
     );
     assert_eq!(accalign_cli::fuzzing::csv(&Target::Csv.seeds()[0]), Ok(3));
+    accalign_cli::fuzzing::calibration_file(&Target::Calibration.seeds()[0])
+        .unwrap_or_else(|e| panic!("{e}"));
+    accalign_cli::fuzzing::scenario(&Target::Scenario.seeds()[0]).unwrap_or_else(|e| panic!("{e}"));
     for seed in Target::Replay.seeds() {
         let summary = replay_bytes(&seed).unwrap_or_else(|e| panic!("{e}"));
         assert!(summary.counts.imu_compensated > 40, "{:?}", summary.counts);
@@ -127,6 +130,16 @@ proptest! {
     #[test]
     fn csv_reader_rejects_with_65(data in input(Target::Csv, 6)) {
         check(Target::Csv, &data, &[65])?;
+    }
+
+    #[test]
+    fn calibration_file_rejects_with_65(data in input(Target::Calibration, 6)) {
+        check(Target::Calibration, &data, &[65])?;
+    }
+
+    #[test]
+    fn scenario_file_rejects_with_65(data in input(Target::Scenario, 6)) {
+        check(Target::Scenario, &data, &[65])?;
     }
 }
 

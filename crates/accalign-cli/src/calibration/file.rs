@@ -274,9 +274,15 @@ impl AppliedModel {
     /// Reads and checks `path` (exit 66 unreadable, 65 malformed or singular).
     pub fn read(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::input_io(path, &e))?;
+        Self::from_json(&text, path)
+    }
+
+    /// Parses and checks the text of a calibration file, naming it `path` in errors (exit 65
+    /// malformed or singular).
+    pub fn from_json(text: &str, path: &Path) -> Result<Self> {
         let bad = |what: String| Error::data(format!("{}: {what}", path.display()));
         let m: Self =
-            serde_json::from_str(&text).map_err(|e| bad(format!("not a calibration file: {e}")))?;
+            serde_json::from_str(text).map_err(|e| bad(format!("not a calibration file: {e}")))?;
         if m.schema.as_deref().is_some_and(|s| s != SCHEMA) {
             return Err(bad(format!(
                 "schema is '{}', expected '{SCHEMA}'",

@@ -1,0 +1,6 @@
+#![no_main]
+//! `accalign_cli::fuzzing::Target::Scenario` under libFuzzer: any outcome but a panic is fine.
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| {
+    let _ = accalign_cli::fuzzing::Target::Scenario.run(data);
+});
