@@ -9,7 +9,7 @@ use accalign_core::frames::Body;
 use numpy::ndarray::ArrayView2;
 use pyo3::prelude::*;
 
-use crate::convert::{Columns, check_columns, map_views, vec3};
+use crate::convert::{Columns, Samples, vec3};
 use crate::error::CoreError;
 
 /// An estimate as plain values: states `x` (b [m/s²], μ [rad], s), their 1-sigma, the
@@ -76,15 +76,16 @@ impl PyAlignmentEstimator {
     /// Returns the number of samples added (non-finite samples are refused by the core).
     fn push(&mut self, py: Python<'_>, columns: Columns<'_>) -> PyResult<u64> {
         let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
-        let n = check_columns(&views, 6)?;
+        let samples = Samples::<6>::new(&views)?;
         let acc = &mut self.inner;
         let added = py.detach(|| {
             let mut added = 0;
-            map_views::<6, 0, _>(&views, n, |r: &[f64; 6]| {
-                added += u64::from(acc.push(&vec3::<Body>(&r[..3]), &vec3::<Body>(&r[3..])));
-                Ok([])
-            })
-            .map(|_| added)
+            samples
+                .try_for_each(0..samples.len(), |_, r| {
+                    added += u64::from(acc.push(&vec3::<Body>(&r[..3]), &vec3::<Body>(&r[3..])));
+                    Ok(())
+                })
+                .map(|()| added)
         })?;
         Ok(added)
     }

@@ -4,15 +4,18 @@
 //! The Python layer (`accalign/_args.py`) validates and broadcasts the arguments of a public
 //! function and hands them over as [`Columns`]: one `(N, w)` float64 array per argument
 //! (usually zero-copy `numpy.broadcast_to` views), in the documented order of the native
-//! function. [`map_rows`] gathers the `I` values of each sample and turns them into `O` output
-//! values with a closure that builds core types and delegates to the core.
+//! function. [`map_rows`] gathers the `I` values of each sample ([`Samples`]: contiguous and
+//! broadcast arguments are read as plain slices) and turns them into `O` output values with a
+//! closure that builds core types and delegates to the core, on every core for large inputs
+//! ([`map_samples`]), into one preallocated column-major result.
 
 use accalign_core::compensate::Compensator;
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
 use accalign_core::motion::NavState;
 use accalign_core::{Ellipsoid, GRS80, WGS84};
+use core::ops::Range;
 use nalgebra::Matrix3;
-use numpy::ndarray::{Array2, ArrayView2};
+use numpy::ndarray::{Array2, ArrayView2, Axis, ShapeBuilder};
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
 use pyo3::prelude::*;
 
@@ -175,35 +178,207 @@ pub fn compensator(
 /// strides, including the zero strides of `numpy.broadcast_to`), `Σ w_k = I` columns in all.
 pub type Columns<'py> = Vec<PyReadonlyArray2<'py, f64>>;
 
-/// Maps every sample `i` of `views` — row `i` of each view, side by side, `I` values — to `O`
-/// values with `f`, row-major into a vector of `N·O` values. The first failing sample stops
-/// the loop; its error carries the sample number.
-pub fn map_views<const I: usize, const O: usize, F>(
-    views: &[ArrayView2<'_, f64>],
-    n: usize,
-    mut f: F,
-) -> Result<Vec<f64>, CoreError>
-where
-    F: FnMut(&[f64; I]) -> Result<[f64; O], CoreError>,
-{
-    let mut out = Vec::with_capacity(n * O);
-    let mut r = [0.0; I];
-    for i in 0..n {
-        let mut j = 0;
-        for v in views {
-            for value in v.row(i) {
-                r[j] = *value;
-                j += 1;
+/// Where one argument's values of each sample come from, chosen once per call so that the
+/// common layouts are read as plain slices.
+enum Source<'a> {
+    /// Sample `i` is `data[i·stride .. i·stride + width]`: a C-contiguous `(N, w)` array
+    /// (`stride` = `width`) or a zero-stride broadcast of one contiguous row (`stride` = 0).
+    Rows {
+        data: &'a [f64],
+        stride: usize,
+        width: usize,
+    },
+    /// Any other strides: row `i` of the view.
+    Strided(ArrayView2<'a, f64>),
+}
+
+impl<'a> Source<'a> {
+    fn new(view: &ArrayView2<'a, f64>) -> Self {
+        let width = view.ncols();
+        if let Some(data) = view.to_slice() {
+            return Self::Rows {
+                data,
+                stride: width,
+                width,
+            };
+        }
+        if view.strides()[0] == 0
+            && view.nrows() > 0
+            && let Some(data) = (*view).index_axis_move(Axis(0), 0).to_slice()
+        {
+            return Self::Rows {
+                data,
+                stride: 0,
+                width,
+            };
+        }
+        Self::Strided(*view)
+    }
+
+    /// Copies sample `i` into `out` (its width of values).
+    #[inline(always)]
+    fn copy_row(&self, i: usize, out: &mut [f64]) {
+        match self {
+            Self::Rows {
+                data,
+                stride,
+                width,
+            } => copy_values(out, &data[i * stride..i * stride + width]),
+            Self::Strided(view) => {
+                for (o, v) in out.iter_mut().zip(view.row(i)) {
+                    *o = *v;
+                }
             }
         }
-        out.extend_from_slice(&f(&r).map_err(|e| e.at_row(i))?);
     }
-    Ok(out)
+}
+
+/// `out.copy_from_slice(values)` as plain 8-byte moves for the usual widths (a scalar, a
+/// vector): a `memmove` call per argument and sample cost more than the sample's arithmetic,
+/// and its wide stores stall the loads that follow.
+#[inline]
+fn copy_values(out: &mut [f64], values: &[f64]) {
+    match (out, values) {
+        ([o], [v]) => *o = *v,
+        ([o0, o1, o2], [v0, v1, v2]) => (*o0, *o1, *o2) = (*v0, *v1, *v2),
+        (out, values) => out.copy_from_slice(values),
+    }
+}
+
+/// The `I` values of each of N samples, read side by side from the argument arrays of a
+/// vectorised call (any strides; contiguous and broadcast arguments without per-value
+/// indexing).
+pub struct Samples<'a, const I: usize> {
+    sources: Vec<(Source<'a>, usize)>,
+    n: usize,
+}
+
+impl<'a, const I: usize> Samples<'a, I> {
+    /// The samples of `views`, checked by [`check_columns`] to hold `I` columns of equal length.
+    pub fn new(views: &[ArrayView2<'a, f64>]) -> Result<Self, CoreError> {
+        let n = check_columns(views, I)?;
+        let sources = views.iter().map(|v| (Source::new(v), v.ncols())).collect();
+        Ok(Self { sources, n })
+    }
+
+    /// N, the number of samples.
+    pub(crate) fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Copies the `I` values of sample `i` (< N) into `r`.
+    #[inline(always)]
+    fn fill_row(&self, i: usize, r: &mut [f64; I]) {
+        let mut j = 0;
+        for (source, width) in &self.sources {
+            source.copy_row(i, &mut r[j..j + width]);
+            j += width;
+        }
+    }
+
+    /// Calls `f` with the values of every sample of `rows` in order; the first failing sample
+    /// stops the loop and its error carries the sample number.
+    pub fn try_for_each<F>(&self, rows: Range<usize>, mut f: F) -> Result<(), CoreError>
+    where
+        F: FnMut(usize, &[f64; I]) -> Result<(), CoreError>,
+    {
+        // One buffer filled in place: returning each row by value made the compiler copy it
+        // with 16-byte moves right after the 8-byte stores, a store-forwarding stall per sample.
+        let mut r = [0.0; I];
+        for i in rows {
+            self.fill_row(i, &mut r);
+            f(i, &r).map_err(|e| e.at_row(i))?;
+        }
+        Ok(())
+    }
+}
+
+/// Samples per thread below which [`map_samples`] stays on the calling thread (a thread costs
+/// tens of µs to start, a sample tens of ns).
+pub const MIN_SAMPLES_PER_THREAD: usize = 16_384;
+
+/// How many threads map `n` samples: one per available core, each with at least
+/// [`MIN_SAMPLES_PER_THREAD`] samples, at least one.
+fn thread_count(n: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    cores.min(n / MIN_SAMPLES_PER_THREAD).max(1)
+}
+
+/// Maps every sample of `samples` to `O` values with `f`, column-major: value `k` of sample
+/// `i` at `k·N + i` (the `(N, O)` result in Fortran order, so that each output column is
+/// contiguous). Large inputs are split into contiguous blocks of samples over the available
+/// cores; the result does not depend on the split, and of several failing samples the first
+/// one's error is returned.
+pub fn map_samples<const I: usize, const O: usize, F>(
+    samples: &Samples<'_, I>,
+    f: &F,
+) -> Result<Vec<f64>, CoreError>
+where
+    F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
+{
+    let n = samples.len();
+    let mut data = vec![0.0; n * O];
+    if n == 0 || O == 0 {
+        return Ok(data);
+    }
+    let block = n.div_ceil(thread_count(n));
+    let mut columns: Vec<&mut [f64]> = data.chunks_mut(n).collect();
+    let blocks: Vec<(Range<usize>, Vec<&mut [f64]>)> = (0..n)
+        .step_by(block)
+        .map(|start| {
+            let end = (start + block).min(n);
+            (start..end, split_off_front(&mut columns, end - start))
+        })
+        .collect();
+    let map_block = |(rows, mut out): (Range<usize>, Vec<&mut [f64]>)| {
+        let start = rows.start;
+        samples.try_for_each(rows, |i, r| {
+            for (column, value) in out.iter_mut().zip(f(r)?) {
+                column[i - start] = value;
+            }
+            Ok(())
+        })
+    };
+    let results: Vec<Result<(), CoreError>> = if blocks.len() == 1 {
+        blocks.into_iter().map(map_block).collect()
+    } else {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = blocks
+                .into_iter()
+                .map(|b| scope.spawn(move || map_block(b)))
+                .collect();
+            handles.into_iter().map(join_block).collect()
+        })
+    };
+    results.into_iter().collect::<Result<(), _>>()?;
+    Ok(data)
+}
+
+/// The result of a block's thread; a panic in the closure (a bug, not an input error) is
+/// passed on.
+fn join_block(
+    handle: std::thread::ScopedJoinHandle<'_, Result<(), CoreError>>,
+) -> Result<(), CoreError> {
+    handle
+        .join()
+        .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+}
+
+/// The first `len` values of every slice of `columns`, which keep the rest.
+fn split_off_front<'a>(columns: &mut [&'a mut [f64]], len: usize) -> Vec<&'a mut [f64]> {
+    columns
+        .iter_mut()
+        .map(|column| {
+            let (front, rest) = std::mem::take(column).split_at_mut(len);
+            *column = rest;
+            front
+        })
+        .collect()
 }
 
 /// The vectorised call of every native function: checks that `columns` hold `I` columns of
-/// equal length N, maps the samples with `f` while the GIL is released, and returns the
-/// `(N, O)` result.
+/// equal length N, maps the samples with `f` while the GIL is released ([`map_samples`]), and
+/// returns the `(N, O)` result (Fortran order: each column contiguous).
 pub fn map_rows<'py, const I: usize, const O: usize, F>(
     py: Python<'py>,
     columns: &[PyReadonlyArray2<'py, f64>],
@@ -213,9 +388,9 @@ where
     F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
 {
     let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
-    let n = check_columns(&views, I)?;
-    let data = py.detach(|| map_views::<I, O, _>(&views, n, &f))?;
-    let out = Array2::from_shape_vec((n, O), data)
+    let samples = Samples::<I>::new(&views)?;
+    let data = py.detach(|| map_samples(&samples, &f))?;
+    let out = Array2::from_shape_vec((samples.len(), O).f(), data)
         .map_err(|e| CoreError::invalid("result", format_args!("has a bad shape: {e}")))?;
     Ok(out.into_pyarray(py))
 }
@@ -239,7 +414,7 @@ pub fn check_columns(views: &[ArrayView2<'_, f64>], width: usize) -> Result<usiz
 #[cfg(test)]
 mod tests {
     use super::*;
-    use numpy::ndarray::{Axis, Slice, array};
+    use numpy::ndarray::{Slice, array};
 
     #[test]
     fn choice_is_case_insensitive_and_lists_the_options() {
@@ -255,15 +430,23 @@ mod tests {
         assert!(e.starts_with("ellipsoid"));
     }
 
+    /// Every sample of `views` through `f`, column-major, as [`map_rows`] computes it.
+    fn mapped<const I: usize, const O: usize>(
+        views: &[ArrayView2<'_, f64>],
+        f: impl Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
+    ) -> Result<Vec<f64>, CoreError> {
+        map_samples(&Samples::<I>::new(views)?, &f)
+    }
+
     #[test]
-    fn map_views_joins_columns_of_any_strides_and_names_the_failing_sample() {
+    fn samples_join_columns_of_any_strides_and_name_the_failing_sample() {
         let a = array![[1.0], [3.0], [5.0]];
         let b = array![[2.0, 20.0], [4.0, 40.0], [6.0, 60.0]];
         let f = |r: &[f64; 3]| Ok([r[0] + r[1], r[2]]);
         let views = [a.view(), b.view()];
         assert_eq!(
-            map_views(&views, 3, &f).unwrap(),
-            vec![3.0, 20.0, 7.0, 40.0, 11.0, 60.0]
+            mapped(&views, f).unwrap(),
+            vec![3.0, 7.0, 11.0, 20.0, 40.0, 60.0]
         );
         // A column-major copy, every other row, and a zero-stride broadcast of one sample.
         let fortran = b.t().to_owned();
@@ -271,12 +454,9 @@ mod tests {
         let one = array![[7.0]];
         let broadcast = one.broadcast((2, 1)).unwrap();
         let views = [broadcast, every_other];
-        assert_eq!(
-            map_views(&views, 2, &f).unwrap(),
-            vec![9.0, 20.0, 13.0, 60.0]
-        );
+        assert_eq!(mapped(&views, f).unwrap(), vec![9.0, 13.0, 20.0, 60.0]);
         let views = [a.view(), fortran.t()];
-        assert_eq!(map_views(&views, 3, &f).unwrap()[2..4], [7.0, 40.0]);
+        assert_eq!(mapped(&views, f).unwrap()[1..5], [7.0, 11.0, 20.0, 40.0]);
         let fail = |r: &[f64; 1]| {
             if r[0] > 2.0 {
                 Err(CoreError::invalid("x", "must be <= 2"))
@@ -284,8 +464,37 @@ mod tests {
                 Ok([r[0]])
             }
         };
-        let e = map_views(&[a.view()], 3, &fail).unwrap_err();
+        let e = mapped(&[a.view()], fail).unwrap_err();
         assert_eq!(e.0, "sample 1: x must be <= 2");
+        let empty = Array2::<f64>::zeros((0, 2));
+        assert_eq!(
+            mapped(&[empty.view()], |r: &[f64; 2]| Ok([r[0]])),
+            Ok(vec![])
+        );
+    }
+
+    #[test]
+    fn large_inputs_split_over_threads_give_the_single_thread_result() {
+        let n = 3 * MIN_SAMPLES_PER_THREAD + 17;
+        let x = Array2::from_shape_fn((n, 2), |(i, j)| (i * 2 + j) as f64);
+        let broadcast = array![[0.5]];
+        let views = [x.view(), broadcast.broadcast((n, 1)).unwrap()];
+        let f = |r: &[f64; 3]| Ok([r[0] * r[2], r[1].sin()]);
+        let out = mapped(&views, f).unwrap();
+        for i in [0, 1, MIN_SAMPLES_PER_THREAD, n / 2, n - 1] {
+            let expected = f(&[x[[i, 0]], x[[i, 1]], 0.5]).unwrap();
+            assert_eq!([out[i], out[n + i]], expected, "sample {i}");
+        }
+        // Of two failing samples in different blocks, the first one is reported.
+        let fail = |r: &[f64; 3]| {
+            let i = r[0] / 2.0;
+            if i == 5.0 || i == (n - 2) as f64 {
+                Err(CoreError::invalid("x", "fails"))
+            } else {
+                Ok([i])
+            }
+        };
+        assert_eq!(mapped(&views, fail).unwrap_err().0, "sample 5: x fails");
     }
 
     #[test]

@@ -52,6 +52,13 @@ def as_real(name: str, value: Any, core: tuple[int, ...] = ()) -> np.ndarray:
     n = len(core)
     if a.ndim < n or a.shape[a.ndim - n :] != tuple(core):
         raise ValueError(f"{name} must have {_shape_text(core)}, got shape {a.shape}")
+    # A finite sum proves every element finite (a NaN or an infinity makes it NaN or
+    # infinite) without a boolean array per argument; only otherwise (a non-finite element,
+    # or finite ones whose sum overflows) look element-wise.
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = np.sum(a)
+    if np.isfinite(total):
+        return a
     finite = np.isfinite(a)
     if not finite.all():
         where = tuple(int(i) for i in np.argwhere(~finite)[0])
