@@ -286,8 +286,12 @@ fn write_replay(
     out: &AtomicOutput,
     also: Option<&mut dyn Sink>,
 ) -> Result<Summary> {
+    let file = out
+        .file()
+        .try_clone()
+        .map_err(|e| Error::cant_create(format!("{}: {e}", out.target().display())))?;
     let mut sink = Tee {
-        mcap: McapSink::new(BufWriter::new(out.file()))?,
+        mcap: McapSink::new(BufWriter::new(file))?,
         also,
     };
     let result = replay(opts, &mut sink);
