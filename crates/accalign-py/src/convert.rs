@@ -234,8 +234,8 @@ impl<'a> Source<'a> {
 }
 
 /// `out.copy_from_slice(values)` as plain 8-byte moves for the usual widths (a scalar, a
-/// vector): a `memmove` call per argument and sample cost more than the sample's arithmetic,
-/// and its wide stores stall the loads that follow.
+/// vector): `copy_from_slice` of a run-time width is a `memmove` call, once per argument and
+/// sample (8 % of `d_terms` on 1e6 samples).
 #[inline]
 fn copy_values(out: &mut [f64], values: &[f64]) {
     match (out, values) {
@@ -282,8 +282,7 @@ impl<'a, const I: usize> Samples<'a, I> {
     where
         F: FnMut(usize, &[f64; I]) -> Result<(), CoreError>,
     {
-        // One buffer filled in place: returning each row by value made the compiler copy it
-        // with 16-byte moves right after the 8-byte stores, a store-forwarding stall per sample.
+        // One buffer filled in place: no copy of the row per sample.
         let mut r = [0.0; I];
         for i in rows {
             self.fill_row(i, &mut r);

@@ -5,7 +5,8 @@
 //! checking and NumPy broadcasting live in `python/accalign/`; this crate only
 //!
 //! * turns float64 arrays (one row per sample, one array per argument) into core types, calls
-//!   the core and returns arrays ([`convert::map_rows`], which releases the GIL while it loops),
+//!   the core and returns arrays ([`convert::map_rows`], which releases the GIL while it loops
+//!   and splits large inputs over the available cores),
 //! * wraps the core's streaming [`accalign_core::compensate::Compensator`] and
 //!   [`accalign_core::alignment::AlignmentAccumulator`] as Python classes,
 //! * runs the command-line tool's replay engine and simulator (`accalign-cli`) and returns

@@ -61,7 +61,8 @@ const BATCHES_QUEUED: usize = 4;
 ///
 /// Compression inside the writer stays on its thread (`compression_threads(0)`): mcap's zstd
 /// workers only take over a whole chunk at its end and added locking and hand-off without
-/// overlap on a 2-core machine (+20 % wall time in `benches/replay.rs`).
+/// overlap on a 2-core machine (+20 % wall time in `benches/replay.rs`; with the writer
+/// thread, 6.8–7.0 s against 5.8 s for the one-hour flight, see BENCHMARKS.md).
 pub struct McapSink {
     channels: OutputChannels,
     batch: Batch,
@@ -110,6 +111,7 @@ struct Batch {
 }
 
 impl Batch {
+    /// An empty batch with room for [`BATCH_BYTES`] and a few hundred messages.
     fn with_capacity() -> Self {
         Self {
             data: Vec::with_capacity(BATCH_BYTES + 4096),
