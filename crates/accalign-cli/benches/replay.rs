@@ -24,7 +24,7 @@ use accalign_cli::progress::Progress;
 use accalign_cli::replay::nav::TimeNs;
 use accalign_cli::replay::output::McapSink;
 use accalign_cli::replay::records::AlignmentRecord;
-use accalign_cli::replay::{ReplayOptions, SampleOut, Sink, replay};
+use accalign_cli::replay::{Discard, ReplayOptions, SampleOut, Sink, replay};
 use accalign_cli::simulate::scenario::Scenario;
 use accalign_cli::simulate::trajectory::Trajectory;
 use accalign_cli::simulate::writer::Format;
@@ -122,23 +122,6 @@ fn replay_run(log: &Path, out: &Path, copy_input: bool) -> Run {
     }
 }
 
-/// A sink that drops everything: the engine's own cost.
-struct Null;
-
-impl Sink for Null {
-    fn copy(&mut self, msg: &LogMessage) -> accalign_cli::Result<()> {
-        black_box(msg);
-        Ok(())
-    }
-    fn sample(&mut self, s: &SampleOut<'_>) -> accalign_cli::Result<()> {
-        black_box(s.out.f_comp_mps2);
-        Ok(())
-    }
-    fn alignment(&mut self, _: TimeNs, rec: &AlignmentRecord) -> accalign_cli::Result<()> {
-        black_box(rec);
-        Ok(())
-    }
-}
 
 /// The input layer alone: open, detect roles, stream every channel in log-time order with
 /// the role channels decoded (what `replay` reads).
@@ -168,7 +151,7 @@ fn engine_only(log: &Path) -> Run {
     let mut opts = ReplayOptions::new(log.to_owned());
     opts.progress = false;
     let t0 = Instant::now();
-    let summary = replay(&opts, &mut Null).unwrap_or_else(|e| panic!("{e}"));
+    let summary = replay(&opts, &mut Discard).unwrap_or_else(|e| panic!("{e}"));
     black_box(&summary);
     Run {
         input_messages: read_count(log),
