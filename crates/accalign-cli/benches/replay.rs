@@ -122,7 +122,6 @@ fn replay_run(log: &Path, out: &Path, copy_input: bool) -> Run {
     }
 }
 
-
 /// The input layer alone: open, detect roles, stream every channel in log-time order with
 /// the role channels decoded (what `replay` reads).
 fn stream_only(log: &Path) -> Run {
