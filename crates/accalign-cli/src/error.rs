@@ -1,4 +1,4 @@
-//! The tool's error type: a one-line message plus the exit-code class of contract §6.
+//! The tool's error type: a one-line message plus the exit-code class of conventions §6.
 //!
 //! Every failure that reaches `main` is an [`Error`]; `main` prints `error: {message}` once and
 //! exits with [`Error::exit_code`]. Messages name the file, the channel and the record where they
@@ -8,7 +8,7 @@ use std::fmt;
 use std::io;
 use std::path::Path;
 
-/// The exit-code classes of contract §6. `0` (success) is not an error and has no variant.
+/// The exit-code classes of conventions §6. `0` (success) is not an error and has no variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum ExitClass {
@@ -108,7 +108,7 @@ impl Error {
         self.class
     }
 
-    /// The process exit code (contract §6).
+    /// The process exit code (conventions §6).
     pub fn exit_code(&self) -> u8 {
         self.class.code()
     }
@@ -145,7 +145,7 @@ impl<T> ResultExt<T> for Result<T> {
 }
 
 /// True when writing failed only because the reader of a pipe went away (`accalign … | head`):
-/// that is success, not an error (contract §6, ripgrep's convention).
+/// that is success, not an error (conventions §6, ripgrep's convention).
 pub fn is_broken_pipe(err: &io::Error) -> bool {
     err.kind() == io::ErrorKind::BrokenPipe
 }

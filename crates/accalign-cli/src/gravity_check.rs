@@ -1,5 +1,5 @@
 //! The plausibility check that catches unit, scale and sign mistakes: at rest the magnitude of
-//! the specific force equals normal gravity γ(φ, h) (contract §1) to the sensor's accuracy —
+//! the specific force equals normal gravity γ(φ, h) (conventions §1) to the sensor's accuracy —
 //! far better than 1 % for any accelerometer worth compensating. A reading in g instead of m/s²,
 //! a wrong scale or a wrong driver shows up as a large relative difference; a mean specific
 //! force that points down in body axes (FRD z > 0) means the triad is upside down or the driver

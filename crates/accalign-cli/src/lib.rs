@@ -7,7 +7,7 @@
 //!
 //! | module | content |
 //! | --- | --- |
-//! | [`error`] | [`Error`] with the exit-code class of contract §6 |
+//! | [`error`] | [`Error`] with the exit-code class of conventions §6 |
 //! | [`msg`] | sans-io decoders/encoders and the ENU/FLU → NED/FRD boundary |
 //! | [`schemas`] | the project's embedded JSON Schemas |
 //! | [`input`] | opening an MCAP, role detection, the ordered message stream and its counters |

@@ -1,4 +1,4 @@
-//! The `accalign` binary: parse, run, map the error to an exit code (contract §6).
+//! The `accalign` binary: parse, run, map the error to an exit code (conventions §6).
 
 use std::io::Write;
 use std::process::ExitCode;

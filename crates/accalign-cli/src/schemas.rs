@@ -1,5 +1,5 @@
 //! The project's JSON Schema documents (`/schemas/*.json` in the repository), embedded so that
-//! every MCAP the tool writes can carry the schema of each JSON channel (contract §4, §5).
+//! every MCAP the tool writes can carry the schema of each JSON channel (conventions §4, §5).
 //!
 //! In an MCAP file a JSON channel has `message_encoding = "json"` and a schema record with
 //! `encoding = "jsonschema"`, `name` = the schema's title and `data` = the document below.

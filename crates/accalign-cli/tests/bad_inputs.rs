@@ -1,4 +1,4 @@
-//! Bad inputs: each gives its exit code (contract §6), exactly one `error:` line on stderr, and
+//! Bad inputs: each gives its exit code (conventions §6), exactly one `error:` line on stderr, and
 //! no panic.
 
 mod common;

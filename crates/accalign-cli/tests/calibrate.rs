@@ -25,7 +25,7 @@ const H_M: f64 = 200.0;
 const POSITION: &str = "--position=50,10,200";
 
 fn psins() -> PathBuf {
-    shared_data("real/psins-lasergyro/lasergyro.imu")
+    real_data("psins-lasergyro/lasergyro.imu")
 }
 
 fn run(args: &[&str]) -> (Option<i32>, String, String) {
@@ -81,7 +81,7 @@ fn psins_file_levels_to_the_documented_tilt_and_gravity() {
     // Normal gravity at the header's place (theory §6.2a): 9.795526168855 m/s².
     assert!((num(&r["place"]["gravity_mps2"]) - 9.795_526_168_855).abs() < 1e-9);
     let l = &r["leveling"][0];
-    // shared/data/README.md: tilt ≈ 0.99°, |f| = 9.795484 vs γ 9.795526 (≈ −4 mGal).
+    // data/real/README.md: tilt ≈ 0.99°, |f| = 9.795484 vs γ 9.795526 (≈ −4 mGal).
     let tilt = num(&l["tilt_from_body_up_deg"]);
     assert!((tilt - 0.99).abs() <= 0.01, "tilt {tilt}°");
     let d = num(&l["f_minus_gamma_mgal"]);

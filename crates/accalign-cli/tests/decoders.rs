@@ -1,4 +1,4 @@
-//! Sans-io decoders and encoders: hand-checked byte layouts (stack-notes §2), round trips, both
+//! Sans-io decoders and encoders: hand-checked byte layouts (conventions §8), round trips, both
 //! endiannesses, rejection of XCDR2 and of hostile length fields, and the ENU/FLU → NED/FRD
 //! boundary.
 
@@ -40,7 +40,7 @@ fn imu_link() -> Imu {
     }
 }
 
-/// The first 32 bytes given in stack-notes §2 (sec = 1 700 000 000, nanosec = 123 456 789,
+/// The first 32 bytes given in conventions §8 (sec = 1 700 000 000, nanosec = 123 456 789,
 /// frame_id "imu_link").
 const IMU_FIRST_32: [u8; 32] = [
     0x00, 0x01, 0x00, 0x00, 0x00, 0xf1, 0x53, 0x65, 0x15, 0xcd, 0x5b, 0x07, 0x09, 0x00, 0x00,
@@ -48,7 +48,7 @@ const IMU_FIRST_32: [u8; 32] = [
     0x69, 0x6d, 0x75, 0x5f, 0x6c, 0x69, 0x6e, 0x6b, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0x00,
 ];
 
-/// The Imu message of [`imu_link`] written byte by byte after the layout table of stack-notes §2.
+/// The Imu message of [`imu_link`] written byte by byte after the layout table of conventions §8.
 fn hand_encoded_imu() -> Vec<u8> {
     let mut b = IMU_FIRST_32[..28].to_vec(); // header, stamp, frame_id, pad to body offset 24
     let f64s = |b: &mut Vec<u8>, vals: &[f64]| {
@@ -154,7 +154,7 @@ fn trailing_padding_is_tolerated() {
     assert_eq!(
         bytes.len(),
         4 + 121,
-        "NavSatFix body of 121 bytes (stack-notes §2)"
+        "NavSatFix body of 121 bytes (conventions §8)"
     );
     bytes.extend_from_slice(&[0, 0, 0]);
     assert_eq!(NavSatFix::decode(&bytes).expect("decode"), fix);

@@ -1,7 +1,7 @@
 //! Estimation of the triad's bias, mounting misalignment and (optionally) scale factors from
-//! compensated readings on a moving base (theory §9 conclusion 4, contract §3 and §5).
+//! compensated readings on a moving base (theory §9 conclusion 4, conventions §3 and §5).
 //!
-//! Model, in the triad's axes (contract §5):
+//! Model, in the triad's axes (conventions §5):
 //! `f_meas = f_true + μ × f_true + diag(s) f_true + b`, with `f_true = C_n^b (D^n − g^n)` known
 //! from the navigation data. The residual `y = f_meas − f_true` (equal to `f_comp + C_n^b g^n`)
 //! is linear in the nine states `x = (b, μ, s)`:
@@ -24,7 +24,7 @@ type Info = SMatrix<f64, STATES, STATES>;
 type StateVec = SVector<f64, STATES>;
 
 /// Which groups of states are estimated. Bias and misalignment by default, scale factors off
-/// (contract §5, issue "scale factors optional, off by default").
+/// (conventions §5, issue "scale factors optional, off by default").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StateSelection {
@@ -382,7 +382,7 @@ mod bounded {
     }
 
     impl AlignmentAccumulator {
-        /// Least-squares estimate within `bounds`, solved as a QP with clarabel (contract §5).
+        /// Least-squares estimate within `bounds`, solved as a QP with clarabel (conventions §5).
         /// Unobservable states are held at zero.
         pub fn solve_bounded(
             &self,

@@ -1,8 +1,8 @@
-//! Multi-position calibration of a triad from static poses (contract §3; needs `std`).
+//! Multi-position calibration of a triad from static poses (conventions §3; needs `std`).
 //!
 //! At rest relative to the Earth the true specific force has the magnitude of normal gravity,
-//! `|f_true| = γ(φ, h)` (contract §1, D = 0). With the error model
-//! `f_raw = (I + E) f_true + b` (contract §3) every static pose `k` with mean reading `f_k`
+//! `|f_true| = γ(φ, h)` (conventions §1, D = 0). With the error model
+//! `f_raw = (I + E) f_true + b` (conventions §3) every static pose `k` with mean reading `f_k`
 //! gives one equation
 //!
 //! ```text
@@ -15,10 +15,10 @@
 //! **What the magnitudes cannot see.** A rotation `Q` of the whole triad leaves every `|f|`
 //! unchanged: `(I + E)` and `(I + E) Q` fit equally well. Only `(I + E)(I + E)ᵀ` is
 //! observable, so only 3 of the 6 off-diagonal entries of E are; the other 3 (the mounting
-//! rotation μ of contract §3) need an attitude reference. The [`OffDiagonal`] gauge fixes them:
+//! rotation μ of conventions §3) need an attitude reference. The [`OffDiagonal`] gauge fixes them:
 //!
 //! * [`OffDiagonal::Symmetric`] (default): `E = diag(s) + N`, N symmetric with a zero diagonal
-//!   (the non-orthogonality of contract §3), μ = 0. `I + E` is the symmetric factor of the
+//!   (the non-orthogonality of conventions §3), μ = 0. `I + E` is the symmetric factor of the
 //!   polar decomposition.
 //! * [`OffDiagonal::LowerTriangular`]: `E` lower triangular (`E_yx`, `E_zx`, `E_zy`): the x
 //!   sensitive axis defines the frame's x axis and the y axis lies in its x–y plane.
@@ -63,7 +63,7 @@ pub const SIGMA_FLOOR_MPS2: f64 = 1e-9;
 #[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum OffDiagonal {
     /// `E = diag(s) + N`, `N = [[0, o1, o2], [o1, 0, o3], [o2, o3, 0]]`: the non-orthogonality
-    /// `N_xy, N_xz, N_yz` of contract §3 (rad); mounting rotation μ = 0.
+    /// `N_xy, N_xz, N_yz` of conventions §3 (rad); mounting rotation μ = 0.
     #[default]
     Symmetric,
     /// `E = [[s_x, 0, 0], [o1, s_y, 0], [o2, o3, s_z]]`: `E_yx, E_zx, E_zy` (rad); the x axis
@@ -167,7 +167,7 @@ pub struct CalibrationBounds {
 }
 
 impl Default for CalibrationBounds {
-    /// ±1 m/s² (≈ 0.1 g), ±0.1, ±0.1 rad: the small-error model's range (contract §3).
+    /// ±1 m/s² (≈ 0.1 g), ±0.1, ±0.1 rad: the small-error model's range (conventions §3).
     fn default() -> Self {
         Self {
             max_bias_mps2: 1.0,
@@ -363,7 +363,7 @@ fn missing_hint(weakest: &[&str]) -> String {
     hint
 }
 
-/// Fits the model `|(I + E)^-1 (f_k − b)| = γ` to the static `poses` (contract §3, module docs)
+/// Fits the model `|(I + E)^-1 (f_k − b)| = γ` to the static `poses` (conventions §3, module docs)
 /// with `gamma_mps2` = γ(φ, h), normal gravity at the place (m/s², > 0).
 ///
 /// Refuses with [`MultiPositionError::TooFewPoses`] below `opts.min_poses` (at least 9) and

@@ -1,4 +1,4 @@
-//! Streaming compensation of triad readings (the paper's conclusion 4, theory §9; contract §1):
+//! Streaming compensation of triad readings (the paper's conclusion 4, theory §9; conventions §1):
 //! given the attitude `C_b^n`, the navigation state and a raw reading, subtract the motion
 //! term and report what was subtracted. No allocation, no_std.
 //!
@@ -33,7 +33,7 @@ pub struct Compensated {
     /// `f_comp^b = f_meas^b − C_n^b D^n`: for a perfect, aligned triad `−C_n^b g^n`.
     pub f_comp_mps2: Vector<Body>,
     /// `a_rel^b = f_meas^b + C_n^b g^n − C_n^b (2 Ω_ie^n × v^n)`: acceleration relative to
-    /// the Earth, free of gravity and Earth rate (contract §1).
+    /// the Earth, free of gravity and Earth rate (conventions §1).
     pub motion_accel_mps2: Vector<Body>,
     /// What a perfect, aligned triad would read: `C_n^b (D^n − g^n)`.
     pub expected_mps2: Vector<Body>,
@@ -95,7 +95,7 @@ impl Compensator {
     }
 
     /// The reading of a perfect triad with attitude `c_bn` at `state`:
-    /// `f^b = C_n^b (D^n − g^n)` (m/s²) (contract §1).
+    /// `f^b = C_n^b (D^n − g^n)` (m/s²) (conventions §1).
     pub fn expected_reading(&self, c_bn: &Rotation<Body, Ned>, state: &NavState) -> Vector<Body> {
         c_bn.inverse() * (self.d_ned(state) - self.gravity(state))
     }
@@ -107,7 +107,7 @@ impl Compensator {
     }
 
     /// Compensates one raw reading `f_meas` (m/s², body axes) taken with attitude `c_bn`
-    /// (`C_b^n`) at navigation state `state` (contract §1, theory §9).
+    /// (`C_b^n`) at navigation state `state` (conventions §1, theory §9).
     pub fn compensate(
         &self,
         c_bn: &Rotation<Body, Ned>,

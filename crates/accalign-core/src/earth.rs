@@ -1,5 +1,5 @@
 //! The reference ellipsoid: WGS-84 and GRS80 constants, radii of curvature, geocentric radius
-//! and latitude (theory §0, §5.3, §6.1; contract §2).
+//! and latitude (theory §0, §5.3, §6.1; conventions §2).
 //!
 //! Notation: the paper's `e = (a − b)/a` is the **flattening** `f`; the first eccentricity
 //! squared is written `e2 = f (2 − f)` (theory §0, error 13 of §10).
@@ -7,7 +7,7 @@
 use crate::frames::{Ecef, Vector};
 use crate::math::{atan2, cos, sin, sqrt};
 
-/// A rotating reference ellipsoid with its normal gravity field (contract §2).
+/// A rotating reference ellipsoid with its normal gravity field (conventions §2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Ellipsoid {

@@ -1,4 +1,4 @@
-//! Reference frames carried in the type of every public vector (contract §1).
+//! Reference frames carried in the type of every public vector (conventions §1).
 //!
 //! A [`Vector<F>`] is three `f64` components in frame `F`; a [`Rotation<From, To>`] turns a
 //! `Vector<From>` into a `Vector<To>`. Adding a body vector to a NED vector, or rotating with
@@ -43,7 +43,7 @@ macro_rules! frame {
 }
 
 frame!(
-    /// Local geodetic north-east-down frame (contract §1, frame n).
+    /// Local geodetic north-east-down frame (conventions §1, frame n).
     Ned,
     "NED"
 );
@@ -53,7 +53,7 @@ frame!(
     "ENU"
 );
 frame!(
-    /// Triad body frame, forward-right-down (contract §1, frame b).
+    /// Triad body frame, forward-right-down (conventions §1, frame b).
     Body,
     "FRD"
 );

@@ -1,13 +1,13 @@
 //! Normal gravity of the level ellipsoid: Somigliana at the surface, the closed form at any
 //! height, the paper's height corrections eqs. (8), (9), and the gravity vector in NED
-//! (theory §0, §5.6, §6.2, §6.2a; contract §1).
+//! (theory §0, §5.6, §6.2, §6.2a; conventions §1).
 
 use crate::earth::Ellipsoid;
 use crate::frames::{Ned, Vector};
 use crate::math::{abs, atan2, cos, sin, sqrt};
 
 /// Deflection of the vertical (rad): the astronomic up is tilted toward north by `zeta_rad`
-/// and toward east by `eta_rad` (theory §0, contract §1). Default: none.
+/// and toward east by `eta_rad` (theory §0, conventions §1). Default: none.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Deflection {
@@ -186,7 +186,7 @@ impl GravityModel {
     }
 
     /// Gravity vector in NED (m/s²): `g^n = γ (−ζ, −η, 1)` with γ from this model
-    /// (contract §1, theory §5.6).
+    /// (conventions §1, theory §5.6).
     pub fn gravity_ned(
         self,
         ell: &Ellipsoid,
@@ -200,7 +200,7 @@ impl GravityModel {
 }
 
 /// Gravity vector in NED (m/s²): `g^n = γ(φ, h) (−ζ, −η, 1)` with γ the closed-form normal
-/// gravity at the point (contract §1, theory §5.6).
+/// gravity at the point (conventions §1, theory §5.6).
 pub fn gravity_ned(ell: &Ellipsoid, lat_rad: f64, h_m: f64, deflection: Deflection) -> Vector<Ned> {
     GravityModel::ClosedForm.gravity_ned(ell, lat_rad, h_m, deflection)
 }

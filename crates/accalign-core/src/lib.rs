@@ -2,22 +2,22 @@
 //!
 //! The physics of strapdown compensation of an accelerometer triad on a moving base, after
 //! "Alignment of accelerometer measuring axes when placed on a moving base" (Visnyk NAU, 2006,
-//! No. 4) as rebuilt in the project's `theory.md`, with the frames and signs of `contract.md`.
+//! No. 4) as rebuilt in the project's `docs/theory.md`, with the frames and signs of `docs/conventions.md`.
 //!
-//! | module | content | theory.md |
+//! | module | content | docs/theory.md |
 //! | --- | --- | --- |
-//! | [`frames`] | frame-typed vectors and rotations (NED, ENU, body FRD, FLU, ECEF) | contract §1 |
+//! | [`frames`] | frame-typed vectors and rotations (NED, ENU, body FRD, FLU, ECEF) | conventions §1 |
 //! | [`earth`] | WGS-84 / GRS80, radii M and N, geocentric radius and latitude, ξ | §0, §5.3, §6.1 |
 //! | [`gravity`] | Somigliana, closed-form normal gravity at height, eqs. (8), (9), g^n | §6.2, §6.2a |
 //! | [`motion`] | navigation state, paper parameters, D^n exact / Harlan / spherical / geocentric, Eötvös, f^n | §5, §6 |
 //! | [`sensitivity`] | analytic ∂D/∂p, ∂D1/∂p, ∂D2/∂p | §8 |
 //! | [`budget`] | allowed-error allocation (§8), triad direction error σ(γ) (§4) | §4, §8 |
-//! | [`sensor`] | single-axis model, triad error model | §1, contract §3 |
+//! | [`sensor`] | single-axis model, triad error model | §1, conventions §3 |
 //! | [`calibration`] | two-position calibration, null-orientation accuracy | §2 |
-//! | `calibration_multi` (std) | multi-position calibration: bias, scale factors, non-orthogonality from static poses, bounded Gauss–Newton | contract §3 |
+//! | `calibration_multi` (std) | multi-position calibration: bias, scale factors, non-orthogonality from static poses, bounded Gauss–Newton | conventions §3 |
 //! | [`vertical`] | apparent-vertical angle θ, Γ | §3, §7 |
-//! | [`alignment`] | bias, misalignment, scale estimation from compensated readings | §9, contract §3, §5 |
-//! | [`compensate`] | streaming compensator | §9, contract §1 |
+//! | [`alignment`] | bias, misalignment, scale estimation from compensated readings | §9, conventions §3, §5 |
+//! | [`compensate`] | streaming compensator | §9, conventions §1 |
 //!
 //! Everything is SI (m, s, rad, m/s, m/s²) and `no_std` without allocation; the
 //! clarabel-based solvers ([`solve`]) need the `std` feature.

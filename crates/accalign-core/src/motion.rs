@@ -1,5 +1,5 @@
 //! Motion of the base: the navigation state, the paper's parameterisation and the motion term
-//! `D^n = a_rel + 2 Ω × v` (theory §5, §6; contract §1).
+//! `D^n = a_rel + 2 Ω × v` (theory §5, §6; conventions §1).
 //!
 //! The motion term comes in four models ([`DModel`]): exact ([`d_exact`], the default),
 //! Harlan 1968 eq. 17 ([`d_up_harlan_mps2`], vertical only), the paper's spherical level
@@ -12,7 +12,7 @@ use crate::frames::{Ned, Vector};
 use crate::gravity::{Deflection, gravity_ned};
 use crate::math::{cos, sin, tan};
 
-/// Position, NED velocity and NED acceleration of the base (contract §1).
+/// Position, NED velocity and NED acceleration of the base (conventions §1).
 ///
 /// `a_ned_mps2` is the time derivative of the NED velocity components `dv^n/dt`, what
 /// differentiating a logged NED velocity gives.
@@ -50,7 +50,7 @@ pub struct PaperMotion {
     pub hddot_mps2: f64,
 }
 
-/// The paper's D terms (theory §0, conclusion 3; contract §1): north, east and **up**
+/// The paper's D terms (theory §0, conclusion 3; conventions §1): north, east and **up**
 /// components of `D^n`, so that `(f_N, f_E, f_Up) = (γζ + D1, γη + D2, γ + D)`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -64,7 +64,7 @@ pub struct DTerms {
 }
 
 impl DTerms {
-    /// From the NED motion term: `D1 = D_N`, `D2 = D_E`, `D = −D_D` (contract §1).
+    /// From the NED motion term: `D1 = D_N`, `D2 = D_E`, `D = −D_D` (conventions §1).
     pub fn from_ned(d: &Vector<Ned>) -> Self {
         Self {
             d1_mps2: d.north(),
@@ -82,7 +82,7 @@ impl DTerms {
 impl NavState {
     /// The navigation state of a base at `(lat_rad, lon_rad, h_m)` moving with the paper's
     /// parameters `m`: `v^n = (V cos k, V sin k, −ḣ)`,
-    /// `dv^n/dt = (V̇ cos k − V k̇ sin k, V̇ sin k + V k̇ cos k, −ḧ)` (contract §1).
+    /// `dv^n/dt = (V̇ cos k − V k̇ sin k, V̇ sin k + V k̇ cos k, −ḧ)` (conventions §1).
     pub fn from_paper(lat_rad: f64, lon_rad: f64, h_m: f64, m: &PaperMotion) -> Self {
         let (s, c) = (sin(m.course_rad), cos(m.course_rad));
         let v = m.speed_mps;
@@ -141,7 +141,7 @@ pub struct GeodeticRates {
 
 impl NavState {
     /// The state of a point moving along geodetic coordinates with first derivatives `d1` and
-    /// second derivatives `d2` (theory §6.1, contract §1): `v_N = (M+h) φ̇`,
+    /// second derivatives `d2` (theory §6.1, conventions §1): `v_N = (M+h) φ̇`,
     /// `v_E = (N+h) cos φ λ̇`, `v_D = −ḣ`, and `a^n = dv^n/dt` by the chain rule,
     /// `a_N = (M+h) φ̈ + (M' φ̇ + ḣ) φ̇`,
     /// `a_E = (N+h) cos φ λ̈ + [(N' φ̇ + ḣ) cos φ − (N+h) sin φ φ̇] λ̇`, `a_D = −ḧ`.
@@ -168,7 +168,7 @@ impl NavState {
     }
 }
 
-/// Earth rate in NED `Ω_ie^n = Ω (cos φ, 0, −sin φ)` (rad/s) (contract §1).
+/// Earth rate in NED `Ω_ie^n = Ω (cos φ, 0, −sin φ)` (rad/s) (conventions §1).
 pub fn earth_rate_ned(ell: &Ellipsoid, lat_rad: f64) -> Vector<Ned> {
     let w = ell.omega_radps;
     Vector::new(w * cos(lat_rad), 0.0, -w * sin(lat_rad))
@@ -181,7 +181,7 @@ pub fn radii_at_height_m(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> (f64, f64) 
     (r.meridian_m + h_m, r.prime_vertical_m + h_m)
 }
 
-/// Transport rate `ω_en^n = (v_E/(N+h), −v_N/(M+h), −v_E tan φ/(N+h))` (rad/s) (contract §1).
+/// Transport rate `ω_en^n = (v_E/(N+h), −v_N/(M+h), −v_E tan φ/(N+h))` (rad/s) (conventions §1).
 pub fn transport_rate_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
     let (rm, rn) = radii_at_height_m(ell, state.lat_rad, state.h_m);
     transport_rate_with_radii(state, rm, rn)
@@ -203,12 +203,12 @@ fn d_with_radii(ell: &Ellipsoid, state: &NavState, rm: f64, rn: f64) -> Vector<N
     state.a_ned_mps2 + w.cross(&state.v_ned_mps)
 }
 
-/// The Coriolis acceleration `2 Ω_ie^n × v^n` (m/s²) (contract §1).
+/// The Coriolis acceleration `2 Ω_ie^n × v^n` (m/s²) (conventions §1).
 pub fn coriolis_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
     (earth_rate_ned(ell, state.lat_rad) * 2.0).cross(&state.v_ned_mps)
 }
 
-/// The motion term, exact on the ellipsoid (theory §6.3–6.4, §5.7; contract §1):
+/// The motion term, exact on the ellipsoid (theory §6.3–6.4, §5.7; conventions §1):
 /// `D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n` (m/s²), the inertial acceleration minus that
 /// of an Earth-fixed point at the same place. Zero at rest.
 pub fn d_exact(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
@@ -274,12 +274,12 @@ impl Site {
 }
 
 /// The acceleration relative to the Earth `a_rel^n = D^n − 2 Ω_ie^n × v^n` (m/s²)
-/// (contract §1, "motion acceleration").
+/// (conventions §1, "motion acceleration").
 pub fn relative_acceleration_ned(ell: &Ellipsoid, state: &NavState) -> Vector<Ned> {
     d_exact(ell, state) - coriolis_ned(ell, state)
 }
 
-/// Specific force in NED `f^n = D^n − g^n` (m/s²) (contract §1, theory §0 conclusion 3),
+/// Specific force in NED `f^n = D^n − g^n` (m/s²) (conventions §1, theory §0 conclusion 3),
 /// with g^n the closed-form normal gravity at the point and the given deflection.
 pub fn specific_force_ned(
     ell: &Ellipsoid,
@@ -337,7 +337,7 @@ impl DModel {
     }
 
     /// The paper's `(D1, D2, D)` (m/s²) of this model, `None` for [`DModel::Harlan`]
-    /// (theory §5.7, §6.3–6.4; contract §1).
+    /// (theory §5.7, §6.3–6.4; conventions §1).
     pub fn d_terms(self, ell: &Ellipsoid, state: &NavState) -> Option<DTerms> {
         self.d_ned(ell, state).map(|d| DTerms::from_ned(&d))
     }

@@ -1,11 +1,11 @@
 //! Accelerometer error models: the single-axis instrument of Fig. 1 (theory §1) and the error
-//! model of one triad (contract §3).
+//! model of one triad (conventions §3).
 //!
 //! * [`SingleAxisInstrument`]: proof mass, damper and spring, eqs. (A1)–(A6); its dynamics
 //!   (ω_n, ζ_d, static gain) and its normalised output model [`AxisModel`];
 //! * [`AxisModel`]: `x* = a0 + a1 (f·1sa)` (eq. (A4)) and the residual angle of servo matching
 //!   to `|f|` (theory §1);
-//! * [`TriadErrors`]: `f_meas = (I + E) f_true + b`, `E = diag(s) + [μ]× + N` (contract §3),
+//! * [`TriadErrors`]: `f_meas = (I + E) f_true + b`, `E = diag(s) + [μ]× + N` (conventions §3),
 //!   forward ([`TriadErrors::measure`]) and inverse ([`TriadErrors::correct`]).
 //!
 //! [`InvalidInput`] is the rejected-scalar error shared by [`crate::calibration`],
@@ -79,7 +79,7 @@ impl InvalidInput {
     }
 }
 
-/// Why a sensor-model computation has no result (theory §1, contract §3).
+/// Why a sensor-model computation has no result (theory §1, conventions §3).
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SensorError {
@@ -96,7 +96,7 @@ pub enum SensorError {
         /// The value `(1 − a0/|f|)/a1` that `cos θ` would have to take.
         cos_theta: f64,
     },
-    /// `I + E` is singular (or nearly so), so measurements cannot be corrected (contract §3).
+    /// `I + E` is singular (or nearly so), so measurements cannot be corrected (conventions §3).
     #[error("I + E is singular (det = {det}): the error model cannot be inverted")]
     SingularErrorMatrix {
         /// `det(I + E)`.
@@ -203,7 +203,7 @@ impl SingleAxisInstrument {
 }
 
 /// Normalised output model of one accelerometer axis, `x* = a0 + a1 (f·1sa)` (theory §1,
-/// eq. (A4); contract §3 per-axis view: `a1 = 1 + s`).
+/// eq. (A4); conventions §3 per-axis view: `a1 = 1 + s`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct AxisModel {
@@ -292,11 +292,11 @@ impl AxisModel {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Triad error model, contract §3
+// Triad error model, conventions §3
 // ---------------------------------------------------------------------------------------------
 
 /// Non-orthogonality `N` of a triad (rad): the symmetric, zero-diagonal part of `E`
-/// (contract §3), `N = [[0, xy, xz], [xy, 0, yz], [xz, yz, 0]]`.
+/// (conventions §3), `N = [[0, xy, xz], [xy, 0, yz], [xz, yz, 0]]`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NonOrthogonality {
@@ -308,7 +308,7 @@ pub struct NonOrthogonality {
     pub yz_rad: f64,
 }
 
-/// The error parameters of one triad, in its body axes (contract §3):
+/// The error parameters of one triad, in its body axes (conventions §3):
 ///
 /// ```text
 /// f_meas = (I + E) f_true + b,     E = diag(s) + [μ]× + N
@@ -334,7 +334,7 @@ pub struct TriadErrors {
 const SINGULAR_REL_TOL: f64 = 1e-12;
 
 impl TriadErrors {
-    /// The error matrix `E = diag(s) + [μ]× + N` (dimensionless) (contract §3).
+    /// The error matrix `E = diag(s) + [μ]× + N` (dimensionless) (conventions §3).
     pub fn error_matrix(&self) -> Matrix3<f64> {
         let [sx, sy, sz] = self.scale_error;
         let (mx, my, mz) = (
@@ -356,7 +356,7 @@ impl TriadErrors {
         e
     }
 
-    /// Splits a general error matrix `E` (dimensionless) into its parts (contract §3): the
+    /// Splits a general error matrix `E` (dimensionless) into its parts (conventions §3): the
     /// diagonal `s`, the antisymmetric part `[μ]× = (E − Eᵀ)/2` and the symmetric off-diagonal
     /// part `N = (E + Eᵀ)/2 − diag(s)`; `bias_mps2` is the bias `b` (m/s²). Inverse of
     /// [`Self::error_matrix`].
@@ -379,19 +379,19 @@ impl TriadErrors {
     }
 
     /// Applies the errors to a true specific force (m/s², body axes):
-    /// `f_meas = (I + E) f_true + b` (contract §3), noise excluded.
+    /// `f_meas = (I + E) f_true + b` (conventions §3), noise excluded.
     pub fn measure(&self, f_true: &Vector<Body>) -> Vector<Body> {
         Vector::from_nalgebra(self.sensitivity_matrix() * f_true.as_nalgebra()) + self.bias_mps2
     }
 
     /// Removes the errors from a measured specific force (m/s², body axes):
-    /// `f_true = (I + E)^-1 (f_meas − b)` (contract §3, "apply calibration").
+    /// `f_true = (I + E)^-1 (f_meas − b)` (conventions §3, "apply calibration").
     /// [`SensorError::SingularErrorMatrix`] if `I + E` is singular.
     pub fn correct(&self, f_meas: &Vector<Body>) -> Result<Vector<Body>, SensorError> {
         Ok(self.correction()?.apply(f_meas))
     }
 
-    /// The inverse model, precomputed for correcting many samples (contract §3).
+    /// The inverse model, precomputed for correcting many samples (conventions §3).
     /// [`SensorError::SingularErrorMatrix`] if `I + E` is singular, i.e.
     /// `|det(I + E)| ≤ 1e-12 ‖I + E‖_F³`; [`SensorError::Invalid`] if a parameter is not finite.
     pub fn correction(&self) -> Result<TriadCorrection, SensorError> {
@@ -416,7 +416,7 @@ impl TriadErrors {
     }
 }
 
-/// The inverse of a [`TriadErrors`] model, `f_true = (I + E)^-1 (f_meas − b)` (contract §3).
+/// The inverse of a [`TriadErrors`] model, `f_true = (I + E)^-1 (f_meas − b)` (conventions §3).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TriadCorrection {
     inverse: Matrix3<f64>,
@@ -425,7 +425,7 @@ pub struct TriadCorrection {
 
 impl TriadCorrection {
     /// The corrected specific force `(I + E)^-1 (f_meas − b)` (m/s², body axes) of a measured
-    /// one (m/s², body axes) (contract §3).
+    /// one (m/s², body axes) (conventions §3).
     pub fn apply(&self, f_meas: &Vector<Body>) -> Vector<Body> {
         Vector::from_nalgebra(self.inverse * (*f_meas - self.bias_mps2).as_nalgebra())
     }

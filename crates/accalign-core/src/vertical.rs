@@ -1,7 +1,7 @@
 //! True vs apparent vertical (theory §3, eq. (1)) and the error Γ of a tilted vertical
 //! accelerometer from the horizontal specific force (theory §7, conclusion 5).
 //!
-//! Signs follow contract §1: in NED a triad at rest reads `f^n = −g^n`, so the apparent
+//! Signs follow conventions §1: in NED a triad at rest reads `f^n = −g^n`, so the apparent
 //! vertical angle θ is the angle between `f` and `−g` (the paper's "f = g at rest", NEU
 //! components). Only the horizontal specific force `(γζ + D1, γη + D2)` tilts `f`; the
 //! vertical motion term D changes `|f|` but not its direction (theory §3).
@@ -29,7 +29,7 @@ pub enum VerticalError {
 
 /// Exact apparent-vertical angle θ (rad, in [0, π]) between the specific force `f` (m/s²) and
 /// the reaction to gravity `−g`, `g` (m/s²) the gravity vector in the same frame, e.g.
-/// [`crate::gravity::gravity_ned`] (theory §3, contract §1):
+/// [`crate::gravity::gravity_ned`] (theory §3, conventions §1):
 /// `θ = atan2(|g × f|, −g·f)`, the robust form of `cos θ = (g·f)/(|g||f|)` with the paper's
 /// `f = g` at rest. Both vectors must be finite and non-zero.
 ///
@@ -91,9 +91,9 @@ pub fn paper_eq1_angle_legacy_rad(f: &Vector<Ned>, g_mps2: f64) -> Result<f64, V
 }
 
 /// Tilt of the apparent vertical from the ellipsoid normal, split into the directions it
-/// leans toward (theory §3; contract §5 `accalign.Vertical`): the apparent up is tilted toward
+/// leans toward (theory §3; conventions §5 `accalign.Vertical`): the apparent up is tilted toward
 /// north by `north_rad` and toward east by `east_rad`, with the same sign convention as the
-/// deflection ζ, η (contract §1).
+/// deflection ζ, η (conventions §1).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Tilt {

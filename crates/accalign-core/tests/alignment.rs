@@ -1,5 +1,5 @@
 //! The alignment estimator recovers known bias and misalignment from synthetic readings
-//! (contract §3, §5), within its own 3-sigma, and flags what the motion cannot observe.
+//! (conventions §3, §5), within its own 3-sigma, and flags what the motion cannot observe.
 
 use accalign_core::alignment::{AlignmentAccumulator, AlignmentBounds, StateSelection};
 use accalign_core::frames::{Body, Ned, Rotation, Vector};

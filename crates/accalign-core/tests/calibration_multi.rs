@@ -1,4 +1,4 @@
-//! Multi-position calibration (contract §3): a simulated session — a known `TriadErrors`
+//! Multi-position calibration (conventions §3): a simulated session — a known `TriadErrors`
 //! applied to gravity at well-spread poses, with noise — is recovered within 3 sigma; too few
 //! or too alike poses are refused; bounds hold; both gauges fit.
 

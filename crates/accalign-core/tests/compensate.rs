@@ -1,5 +1,5 @@
 //! The streaming compensator against the spec's `specific_force_vector` cases (theory §9
-//! conclusion 4) and closed-form identities of contract §1, at random attitudes.
+//! conclusion 4) and closed-form identities of conventions §1, at random attitudes.
 
 mod common;
 

@@ -48,7 +48,7 @@ proptest! {
         prop_assert_eq!(d_exact(&WGS84, &state).norm(), 0.0);
     }
 
-    /// f^n + g^n = D^n for any motion (contract §1).
+    /// f^n + g^n = D^n for any motion (conventions §1).
     #[test]
     fn specific_force_plus_gravity_is_d(
         (lat, lon, h) in any_position(),
@@ -70,7 +70,7 @@ proptest! {
         prop_assert!((f + g - d_exact(&WGS84, &state)).norm() < 1e-13);
     }
 
-    /// The paper's parameters and the NED state convert both ways (contract §1).
+    /// The paper's parameters and the NED state convert both ways (conventions §1).
     #[test]
     fn paper_parameters_round_trip(
         v in 0.1f64..300.0, k in 0.0f64..6.2, hdot in -20.0f64..20.0,

@@ -1,4 +1,4 @@
-//! Geodetic-rate kinematics (theory §6.1, contract §1): the spec's derived φ̇, λ̇, φ̈, λ̈ of
+//! Geodetic-rate kinematics (theory §6.1, conventions §1): the spec's derived φ̇, λ̇, φ̈, λ̈ of
 //! every D_terms case rebuild the same navigation state, hence the same D terms.
 
 mod common;

@@ -1,5 +1,5 @@
 //! The single-axis instrument (theory §1, JSON `single_axis_model`) and the triad error model
-//! (contract §3).
+//! (conventions §3).
 
 mod common;
 
@@ -192,7 +192,7 @@ fn sample_errors() -> TriadErrors {
 
 #[test]
 fn error_matrix_acts_as_scale_plus_cross_plus_symmetric() {
-    // contract §3: E f = s∘f + μ × f + N f, checked through the cross product of the frames
+    // conventions §3: E f = s∘f + μ × f + N f, checked through the cross product of the frames
     // module and an explicitly written N.
     let t = sample_errors();
     let f = Vector::<Body>::new(0.3, -1.7, 9.5);

@@ -244,7 +244,7 @@ fn normal(rng: &mut StdRng) -> f64 {
 
 /// One random triad (theory §4.1): axis i is `(e_i + δ_i)/|e_i + δ_i|` with `δ_i ⟂ e_i`
 /// isotropic, `E|δ_i|² = σ_sa²` (each component σ_sa/√2), scaled by `1 + δa1_i`; bias
-/// `a0_i g`. Returned as the contract-§3 model with `I + E` = the scaled axes as rows.
+/// `a0_i g`. Returned as the conventions §3 model with `I + E` = the scaled axes as rows.
 fn random_triad(rng: &mut StdRng, s: &TriadSigmas) -> TriadErrors {
     let component = s.sigma_sa_rad * core::f64::consts::FRAC_1_SQRT_2;
     let mut rows = Matrix3::zeros();

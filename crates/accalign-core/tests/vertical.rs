@@ -2,7 +2,7 @@
 //! `Gamma_horizontal` and `specific_force_vector`.
 //!
 //! The JSON uses NEU components with the paper's "f = g at rest"; the code uses NED with
-//! `f^n = D^n − g^n` (contract §1). A NEU vector `(n, e, u)` is the NED vector `(n, e, −u)`, and
+//! `f^n = D^n − g^n` (conventions §1). A NEU vector `(n, e, u)` is the NED vector `(n, e, −u)`, and
 //! the JSON's `g` (what f equals at rest) is `−g^n`.
 
 mod common;
@@ -210,8 +210,8 @@ fn specific_force_vector_cases() {
             CLOSED_FORM_TOL,
         );
         let (zeta, eta) = (num(case, "zeta_rad"), num(case, "eta_rad"));
-        let g_ned = Vector::<Ned>::new(-g * zeta, -g * eta, g); // contract §1
-        let f = d - g_ned; // contract §1: f^n = D^n − g^n
+        let g_ned = Vector::<Ned>::new(-g * zeta, -g * eta, g); // conventions §1
+        let f = d - g_ned; // conventions §1: f^n = D^n − g^n
         let compensated = f - d; // conclusion 4: f_meas − D_vec
         for (what, got, want) in [
             ("f", ned_to_neu(&f), triple(&case["f_mps2"])),

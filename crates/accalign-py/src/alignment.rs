@@ -1,4 +1,4 @@
-//! `AlignmentEstimator`: the core's alignment accumulator (theory §9, contract §3 and §5) —
+//! `AlignmentEstimator`: the core's alignment accumulator (theory §9, conventions §3 and §5) —
 //! push residuals and expected specific forces, solve for bias, misalignment and scale at any
 //! time, unconstrained or within bounds.
 

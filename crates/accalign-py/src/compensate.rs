@@ -1,4 +1,4 @@
-//! `Compensator`: the core's streaming compensator (theory §9 conclusion 4, contract §1) behind
+//! `Compensator`: the core's streaming compensator (theory §9 conclusion 4, conventions §1) behind
 //! a per-sample call and a vectorised one. Both return the same flat row, laid out by
 //! [`COMPENSATED_FIELDS`], which the Python layer turns into a dict.
 

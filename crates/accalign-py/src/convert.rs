@@ -40,7 +40,7 @@ pub fn choice<T: Copy>(arg: &str, value: &str, options: &[(&str, T)]) -> Result<
         })
 }
 
-/// The reference ellipsoid named `value`: `"WGS84"` or `"GRS80"` (contract §2).
+/// The reference ellipsoid named `value`: `"WGS84"` or `"GRS80"` (conventions §2).
 pub fn ellipsoid_named(value: &str) -> Result<Ellipsoid, CoreError> {
     choice("ellipsoid", value, &[("WGS84", WGS84), ("GRS80", GRS80)])
 }

@@ -4,7 +4,7 @@
 //!   message names the argument (and, in vectorised calls, the sample) it is about
 //!   ([`CoreError`]).
 //! * Errors of the command-line tool's replay and simulator (`accalign-cli`) follow its exit
-//!   classes (contract §6) in [`cli_error`]: 66 `FileNotFoundError`, 65 and 2 `ValueError`, 3
+//!   classes (conventions §6) in [`cli_error`]: 66 `FileNotFoundError`, 65 and 2 `ValueError`, 3
 //!   [`ChannelError`] (a `ValueError`), 73 `OSError` (`FileExistsError` for an existing output
 //!   without `force`), 130 `KeyboardInterrupt`, 1 `RuntimeError`. The message is the CLI's
 //!   `error: …` line without the prefix.

@@ -2,7 +2,7 @@
 //! float64 array per argument, in the order its doc gives — plus option names, and returns an
 //! `(N, O)` array; each sample is turned into core types and handed to the core by
 //! [`map_rows`]. Units are SI and radians, frames NED (navigation) and FRD (body), as in the
-//! core and contract §1–§2.
+//! core and conventions §1–§2.
 
 use accalign_core::Ellipsoid;
 use accalign_core::budget::allocation::{

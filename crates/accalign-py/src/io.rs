@@ -1,5 +1,5 @@
 //! `replay` and `simulate`: the command-line tool's replay engine and simulator (crate
-//! `accalign-cli`) run from Python, returning NumPy arrays (contract §5, §7).
+//! `accalign-cli`) run from Python, returning NumPy arrays (conventions §5, §7).
 //!
 //! Both build the CLI's own argument structs ([`ReplayArgs`], [`SimulateArgs`]) and call the
 //! functions `accalign replay` and `accalign simulate` call, so the options, the checks, the

@@ -1,6 +1,6 @@
 //! # accalign-py
 //!
-//! The native module `accalign._accalign` of the Python package `accalign` (contract §7): a
+//! The native module `accalign._accalign` of the Python package `accalign` (conventions §7): a
 //! thin pyo3 layer over `accalign-core`. The public API, its documentation and the argument
 //! checking and NumPy broadcasting live in `python/accalign/`; this crate only
 //!

@@ -1,6 +1,6 @@
 """Apparent vertical and Γ (core ``vertical``) against ``apparent_vertical_angle``,
 ``Gamma_horizontal`` and ``specific_force_vector``. The JSON is NEU with the paper's "f = g at
-rest"; the API is NED with f^n = D^n − g^n (contract §1): the JSON's g is −g^n."""
+rest"; the API is NED with f^n = D^n − g^n (conventions §1): the JSON's g is −g^n."""
 
 from __future__ import annotations
 

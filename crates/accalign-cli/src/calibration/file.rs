@@ -18,7 +18,7 @@ use crate::units::MGAL_MPS2;
 /// Schema name of the calibration file.
 pub const SCHEMA: &str = "accalign.Calibration";
 
-/// The model, in words, as every calibration file states it (contract §3).
+/// The model, in words, as every calibration file states it (conventions §3).
 pub const MODEL_TEXT: &str = "f_true = (I + E)^-1 (f_raw - b). f_raw is the raw specific force \
 the triad reports and f_true the calibrated one (m/s^2, in the axes named by 'axes'); b is the \
 bias (m/s^2); E is the 3x3 error matrix (dimensionless): its diagonal holds the scale-factor \
@@ -32,7 +32,7 @@ model (it is zero here); estimate it against an attitude reference (accalign rep
 fn gauge_text(g: OffDiagonal) -> &'static str {
     match g {
         OffDiagonal::Symmetric => {
-            "symmetric: E_xy = E_yx = N_xy, E_xz = E_zx = N_xz, E_yz = E_zy = N_yz (the non-orthogonality N of contract §3)"
+            "symmetric: E_xy = E_yx = N_xy, E_xz = E_zx = N_xz, E_yz = E_zy = N_yz (the non-orthogonality N of conventions §3)"
         }
         OffDiagonal::LowerTriangular => {
             "lower_triangular: E_yx, E_zx, E_zy, the entries above the diagonal are 0 (the x sensitive axis defines the frame's x axis, y lies in its x-y plane)"

@@ -1,4 +1,4 @@
-//! Static leveling of each pose (theory §3; contract §1): the apparent vertical (the direction
+//! Static leveling of each pose (theory §3; conventions §1): the apparent vertical (the direction
 //! of the mean specific force) in body axes, its tilt from the body's up axis, roll and pitch,
 //! and `|f|` against normal gravity γ(φ, h). A mean angular rate is compared with the Earth
 //! rate as a check of the gyros.

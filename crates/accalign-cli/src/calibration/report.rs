@@ -345,7 +345,7 @@ fn two_position(t: &mut String, r: &TwoPositionReport) {
 }
 
 fn multi_position(t: &mut String, m: &MultiPositionReport) {
-    let _ = writeln!(t, "\nMulti-position calibration (contract §3):");
+    let _ = writeln!(t, "\nMulti-position calibration (conventions §3):");
     match m {
         MultiPositionReport::Skipped => {
             let _ = writeln!(t, "  not attempted (--level-only)");

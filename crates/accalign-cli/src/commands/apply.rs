@@ -2,7 +2,7 @@
 //! `f_true = (I + E)^-1 (f_raw − b)` to the linear acceleration of the IMU channel and copies
 //! every other channel unchanged (see [`APPLY_ABOUT`]).
 //!
-//! Exit codes (contract §6): 65 malformed calibration file (not JSON, wrong schema or axes,
+//! Exit codes (conventions §6): 65 malformed calibration file (not JSON, wrong schema or axes,
 //! non-finite values, singular I + E) or malformed MCAP; 66 unreadable input; 3 no or several
 //! IMU channels (name one with `--imu-topic`); 73 output exists (without `--force`), equals the
 //! input, or cannot be written; 130 interrupted (no output left).
@@ -33,7 +33,7 @@ use crate::simulate::writer::AtomicOutput;
 pub const APPLY_ABOUT: &str = "\
 Apply a calibration written by `accalign calibrate -o CAL.json` to the IMU channel of an MCAP \
 log: every IMU message's linear acceleration f_raw becomes f_true = (I + E)^-1 (f_raw − b) \
-(contract §3; the model is in body FRD and is converted to and from the message's own axes, \
+(conventions §3; the model is in body FRD and is converted to and from the message's own axes, \
 FLU for ROS). Angular velocity, orientation, covariances and stamps are kept. Every other \
 channel is copied unchanged, with its schema, log and publish times; IMU messages that cannot \
 be decoded as a sample (non-finite values) are copied uncorrected and counted. The output \

@@ -1,7 +1,7 @@
 //! `accalign calibrate INPUT [-o CAL.json]`: static leveling, two-position and multi-position
 //! calibration of an accelerometer triad from a static session (see [`CALIBRATE_ABOUT`]).
 //!
-//! Exit codes (contract §6): 65 when the multi-position calibration is refused because the
+//! Exit codes (conventions §6): 65 when the multi-position calibration is refused because the
 //! poses are too few (< 9) or too alike (the report is still printed, no file is written), or
 //! the input is malformed; 66 unreadable input; 3 no IMU channel in an MCAP; 2 no place and no
 //! `--gravity`, or a bad command line; 73 output exists (without `--force`) or cannot be written.
@@ -50,7 +50,7 @@ roll, pitch, and |f| against WGS-84 normal gravity γ(φ, h) at the place (--pos
 header, or the mean of the MCAP fix channel; --gravity overrides γ).
 3. Two-position calibration (theory §2) of every axis seen pointing up and down: a0, a1 and \
 their 1-sigma.
-4. Multi-position calibration of the full model of contract §3, f_true = (I + E)^-1 (f_raw − b): \
+4. Multi-position calibration of the full model of conventions §3, f_true = (I + E)^-1 (f_raw − b): \
 bias (3), scale factors (3) and 3 non-orthogonality terms, fitted so that |f_true| = γ at every \
 pose (bounded Gauss–Newton, clarabel). Static magnitudes cannot see a rotation of the whole \
 triad, so only 3 of the 6 off-diagonal terms are observable: --off-diagonal symmetric \
@@ -67,7 +67,7 @@ for `accalign apply`; --level-only stops after step 3 (exit 0).";
 /// Off-diagonal layout (the gauge) of the multi-position model.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
 pub enum Gauge {
-    /// E = diag(s) + N, N symmetric: the non-orthogonality N_xy, N_xz, N_yz (contract §3).
+    /// E = diag(s) + N, N symmetric: the non-orthogonality N_xy, N_xz, N_yz (conventions §3).
     #[default]
     Symmetric,
     /// E lower triangular (E_yx, E_zx, E_zy): x axis defines the frame, y in the x–y plane.

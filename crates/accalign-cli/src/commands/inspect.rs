@@ -146,7 +146,7 @@ fn speed_mps(v: &Velocity) -> f64 {
     }
 }
 
-/// Exit 65 when too many IMU samples are non-finite (contract §6).
+/// Exit 65 when too many IMU samples are non-finite (conventions §6).
 fn check_non_finite(info: &LogInfo, roles: &Roles, stats: &StreamStats) -> Result<()> {
     let Some(c) = stats.channels.get(&roles.imu.channel_id) else {
         return Ok(());

@@ -1,4 +1,4 @@
-//! `accalign replay LOG.mcap`: the product's main job (contract §4–§6).
+//! `accalign replay LOG.mcap`: the product's main job (conventions §4–§6).
 
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -23,7 +23,7 @@ use crate::simulate::writer::AtomicOutput;
 /// Long help of `accalign replay`.
 pub const REPLAY_ABOUT: &str = "\
 Compensate the accelerometer triad of an MCAP log for the motion of its base and estimate its \
-bias and mounting misalignment (contract §4–§5).
+bias and mounting misalignment (conventions §4–§5).
 
 For every IMU sample the navigation state (position, NED velocity, dv/dt) and attitude are \
 interpolated at the IMU stamp, the motion term D^n = a_rel + 2 Ω × v is computed on the WGS-84 \

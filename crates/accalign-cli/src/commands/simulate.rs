@@ -1,7 +1,7 @@
 //! `accalign simulate SCENARIO.toml -o LOG.mcap`: a realistic IMU/GNSS log with known truth,
 //! plus `LOG.truth.json` beside it (see [`crate::simulate`] and `data/scenarios/README.md`).
 //!
-//! Exit codes (contract §6): 65 when the scenario is malformed or cannot be flown (TOML syntax,
+//! Exit codes (conventions §6): 65 when the scenario is malformed or cannot be flown (TOML syntax,
 //! unknown key, wrong type, value out of range, a segment that cannot follow the previous one,
 //! a trajectory reaching the poles); 66 when it cannot be read; 73 when an output exists
 //! (without `--force`) or cannot be written; 2 for a wrong command line.
@@ -26,7 +26,7 @@ pub const SIMULATE_ABOUT: &str = "\
 Simulate a realistic IMU + GNSS log with known truth from a scenario file (TOML; format in \
 data/scenarios/README.md): a start position, a sequence of segments (static poses, straight and \
 level, coordinated turns with bank, climbs/descents, speed changes, roll/pitch swings and \
-heave), rates, the accelerometer triad's errors (contract §3: bias, scale factors, \
+heave), rates, the accelerometer triad's errors (conventions §3: bias, scale factors, \
 misalignment, non-orthogonality, white noise, bias random walk), gyro and GNSS noise, and a \
 seed. The trajectory is integrated on the WGS-84 ellipsoid; the true specific force is \
 f = C_n^b (D^n - g^n) from the core.

@@ -1,4 +1,4 @@
-//! Which channel serves which role (contract §4): picked by schema when unambiguous, or named
+//! Which channel serves which role (conventions §4): picked by schema when unambiguous, or named
 //! with `--imu-topic`, `--fix-topic`, `--velocity-topic`, `--attitude-topic`.
 //!
 //! Rules: the IMU is needed — none, or two of equal standing, is exit 3. The other roles are

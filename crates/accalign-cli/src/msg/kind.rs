@@ -1,4 +1,4 @@
-//! Which message types the tool reads, which input role each can serve (contract §4 table), the
+//! Which message types the tool reads, which input role each can serve (conventions §4 table), the
 //! frame each is taken to be in, and the one dispatching decoder [`MessageKind::decode`].
 
 use std::fmt;
@@ -242,7 +242,7 @@ impl MessageKind {
         }
     }
 
-    /// The frame (and units) the channel's data is taken to be in for `role` (contract §4).
+    /// The frame (and units) the channel's data is taken to be in for `role` (conventions §4).
     pub fn frame_note(self, role: Role) -> &'static str {
         match (role, self) {
             (Role::Imu, MessageKind::RosImu) => {

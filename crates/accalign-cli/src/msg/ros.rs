@@ -1,4 +1,4 @@
-//! ROS 2 message types as serde structs whose field order is the CDR layout (stack-notes §2).
+//! ROS 2 message types as serde structs whose field order is the CDR layout (conventions §8).
 //!
 //! Values are exactly what the message carries, in ROS frames and units (REP-103: world ENU,
 //! body FLU; m, s, rad, m/s, m/s²; NavSatFix latitude/longitude in degrees). Conversion to the
@@ -259,7 +259,7 @@ pub struct NavSatFix {
 }
 
 /// `geometry_msgs/msg/TwistStamped`; from a GNSS/INS driver the linear part is in the ENU world
-/// frame of the header (contract §4).
+/// frame of the header (conventions §4).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TwistStamped {
     /// Stamp and frame of the twist.
@@ -297,7 +297,7 @@ pub struct Vector3Stamped {
 }
 
 /// `nav_msgs/msg/Odometry`: pose in `header.frame_id` (a local world frame, often not
-/// geo-referenced), **twist in `child_frame_id` (body) axes** (contract §4).
+/// geo-referenced), **twist in `child_frame_id` (body) axes** (conventions §4).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Odometry {
     /// Stamp and world frame of the pose.

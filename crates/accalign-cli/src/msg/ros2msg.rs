@@ -1,5 +1,5 @@
 //! `ros2msg` schema texts of the ROS 2 message types the tool writes (and reads), in the form
-//! rosbag2 stores them in an MCAP schema record (stack-notes §2): the top-level `.msg` text, then
+//! rosbag2 stores them in an MCAP schema record (conventions §8): the top-level `.msg` text, then
 //! for each dependency, depth-first and once, an empty line, a line of 80 `=`, a line
 //! `MSG: pkg/Type` and that type's `.msg` text. Comments are stripped; constants are kept.
 

@@ -1,4 +1,4 @@
-//! Frame-typed samples: what the decoded messages mean in the core's frames (contract §1, §4).
+//! Frame-typed samples: what the decoded messages mean in the core's frames (conventions §1, §4).
 //!
 //! This is the I/O boundary where ROS frames become the core's: world ENU → NED with
 //! [`enu_to_ned`], body FLU → FRD with [`flu_to_frd`], ROS orientations (body FLU in world ENU)

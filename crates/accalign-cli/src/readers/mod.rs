@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "UPPERCASE")]
 pub enum SensorAxes {
-    /// x forward, y right, z down (the core's body frame, contract §1).
+    /// x forward, y right, z down (the core's body frame, conventions §1).
     #[default]
     Frd,
     /// x forward, y left, z up (ROS REP-103).

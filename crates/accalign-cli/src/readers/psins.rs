@@ -1,5 +1,5 @@
 //! The PSINS quantized strapdown-IMU text format (Gongmin Yan's PSINS toolbox), as in
-//! `shared/data/real/psins-lasergyro/lasergyro.imu` (see `shared/data/README.md`).
+//! `data/real/psins-lasergyro/lasergyro.imu` (see `data/real/README.md`).
 //!
 //! * Lines starting with `%` are comments; blank lines are skipped.
 //! * Three header lines of six numbers each:

@@ -1,8 +1,8 @@
-//! `accalign replay`: compensate an MCAP log end to end (contract §4–§6).
+//! `accalign replay`: compensate an MCAP log end to end (conventions §4–§6).
 //!
 //! [`replay`] opens the log, detects the channel roles, runs the [`engine`] over the
 //! time-ordered stream and hands every result to a [`Sink`]: [`output::McapSink`] writes the
-//! output MCAP of contract §5, the Python package collects arrays. The final estimate is solved
+//! output MCAP of conventions §5, the Python package collects arrays. The final estimate is solved
 //! with bounds (clarabel) and returned in a [`summary::Summary`].
 
 pub mod arrays;
@@ -28,7 +28,7 @@ use crate::input::{Input, InputOptions, RoleOverrides, Roles, Scope};
 use crate::msg::sample::{GeoPosition, Rejection};
 use crate::progress::Progress;
 
-/// How the triad sits when the log has no attitude source (contract §4 "Roles").
+/// How the triad sits when the log has no attitude source (conventions §4 "Roles").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Platform {
     /// Level, axes along north, east, down (the paper's set-up).
@@ -102,7 +102,7 @@ impl ReplayOptions {
     }
 }
 
-/// Replays the log of `opts` into `sink`; returns the summary. Exit classes per contract §6.
+/// Replays the log of `opts` into `sink`; returns the summary. Exit classes per conventions §6.
 pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summary> {
     let input = Input::open(&opts.input, InputOptions::default())?;
     let roles = Roles::detect(input.info(), &opts.overrides)?;

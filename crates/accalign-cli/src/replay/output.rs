@@ -1,4 +1,4 @@
-//! The output MCAP of `accalign replay` (contract §5): zstd chunks with summary and index,
+//! The output MCAP of `accalign replay` (conventions §5): zstd chunks with summary and index,
 //! the compensated channels and, unless disabled, the input channels copied unchanged.
 //!
 //! | topic | schema | content |

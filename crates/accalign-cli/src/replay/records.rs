@@ -1,5 +1,5 @@
 //! The JSON records written on `/accalign/d_terms`, `/accalign/vertical` and
-//! `/accalign/alignment` (contract §5); their JSON Schemas are in `schemas/`.
+//! `/accalign/alignment` (conventions §5); their JSON Schemas are in `schemas/`.
 
 use accalign_core::alignment::AlignmentEstimate;
 use accalign_core::compensate::Compensated;

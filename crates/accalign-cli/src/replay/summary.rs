@@ -1,4 +1,4 @@
-//! The replay summary (contract §5): a stable JSON document for scripts and a readable table.
+//! The replay summary (conventions §5): a stable JSON document for scripts and a readable table.
 //!
 //! Fields: `accalign_version`; `input` (path, topics of each role, `sensor_axes`, the frame each
 //! input was taken in, `duration_s`); `counts` (IMU messages, compensated, rejected by

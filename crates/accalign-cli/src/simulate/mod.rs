@@ -1,7 +1,7 @@
 //! `accalign simulate`: realistic IMU and trajectory logs with known truth.
 //!
 //! A [scenario] (TOML) describes the start, the motion as a list of segments, the
-//! rates, the triad's truth (contract §3) and the GNSS noise. The [trajectory] is integrated
+//! rates, the triad's truth (conventions §3) and the GNSS noise. The [trajectory] is integrated
 //! on WGS-84; the true readings come from the core (`f^b = C_n^b (D^n − g^n)`,
 //! `ω_ib^b = C_n^b (Ω_ie^n + ω_en^n) + ω_nb^b`); the [sensor] models add the errors and the
 //! noise; the [writer] streams a ROS 2 (or JSON) MCAP; [truth] gathers the truth JSON.

@@ -18,7 +18,7 @@
 //! imu_hz = 100.0
 //! gnss_hz = 10.0                  # must divide imu_hz
 //!
-//! [accelerometer]                 # contract §3, body FRD axes of the IMU
+//! [accelerometer]                 # conventions §3, body FRD axes of the IMU
 //! bias_mg = [2.0, -3.0, 1.0]
 //! misalignment_deg = [0.2, -0.15, 0.05]
 //! noise_density_ug_per_rthz = 50.0
@@ -30,7 +30,7 @@
 //!
 //! Every failure is a [`ScenarioError`]: one line naming the key (and, for TOML syntax or type
 //! errors, the line and column). The command maps it to exit code 65 (malformed input data,
-//! contract §6): the scenario is an input file, not a command-line argument.
+//! conventions §6): the scenario is an input file, not a command-line argument.
 
 use accalign_core::frames::{Body, Rotation, Vector};
 use accalign_core::sensor::{NonOrthogonality, TriadErrors};
@@ -51,7 +51,7 @@ pub const MAX_DURATION_S: f64 = 7.0 * 86_400.0;
 pub const MAX_ABS_LATITUDE_DEG: f64 = 89.0;
 
 /// Largest magnitude of an element of the error matrix E (dimensionless): the model of
-/// contract §3 is a small-error model.
+/// conventions §3 is a small-error model.
 pub const MAX_ERROR_MATRIX_ELEMENT: f64 = 0.1;
 
 /// A scenario that cannot be used: one line, naming the key and why.
@@ -262,7 +262,7 @@ pub struct Scenario {
     pub rates: Rates,
     /// IMU axes relative to the vehicle body, 3-2-1 Euler angles (rad).
     pub mounting: Angles,
-    /// Accelerometer triad truth (contract §3) and noise.
+    /// Accelerometer triad truth (conventions §3) and noise.
     pub accelerometer: AccelerometerTruth,
     /// Gyroscope triad truth and noise.
     pub gyroscope: GyroscopeTruth,
@@ -335,10 +335,10 @@ impl Rates {
 }
 
 /// The accelerometer triad's truth: `f_meas = (I + E) f_true + b(t) + w` with
-/// `b(t) = b0 + random walk` (contract §3), in the IMU's body FRD axes.
+/// `b(t) = b0 + random walk` (conventions §3), in the IMU's body FRD axes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AccelerometerTruth {
-    /// `b0`, `E = diag(s) + [μ]× + N` (contract §3).
+    /// `b0`, `E = diag(s) + [μ]× + N` (conventions §3).
     pub errors: TriadErrors,
     /// White-noise density (m/s²/√Hz): per-sample σ = density · √(imu_hz).
     pub noise_density_mps2_per_rthz: f64,

@@ -1,4 +1,4 @@
-//! The sensor models applied to the truth: the accelerometer triad of contract §3 with white
+//! The sensor models applied to the truth: the accelerometer triad of conventions §3 with white
 //! noise and a bias random walk, a gyroscope triad with bias and white noise, and GNSS position
 //! and velocity with white noise.
 //!

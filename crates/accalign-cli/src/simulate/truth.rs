@@ -2,7 +2,7 @@
 //! of the IMU messages and in the core's FRD) and statistics of the trajectory.
 //!
 //! Units are in the key names (`_mps2`, `_rad`, `_deg`, `_mGal`, …). The error model is that of
-//! contract §3, `f_meas = (I + E) f_true + b(t) + w`, `E = diag(s) + [μ]× + N`; the replay
+//! conventions §3, `f_meas = (I + E) f_true + b(t) + w`, `E = diag(s) + [μ]× + N`; the replay
 //! summary's `misalignment_rad` corresponds to `μ` (`misalignment_rad` here).
 
 use accalign_core::frames::{Body, Vector, flu_to_frd};
@@ -110,7 +110,7 @@ pub struct TrajectoryStats {
     pub specific_force_flu_mps2: Stat3,
     /// |f| (m/s²).
     pub specific_force_norm_mps2: Stat,
-    /// The paper's D terms (mGal): D1 = D_N, D2 = D_E, D = −D_D (contract §1).
+    /// The paper's D terms (mGal): D1 = D_N, D2 = D_E, D = −D_D (conventions §1).
     #[serde(rename = "d_terms_mGal")]
     pub d_terms_mgal: Stat3,
     /// The accelerometer bias in effect, b0 + random walk, FLU (m/s²).
@@ -164,7 +164,7 @@ pub struct AccelErrorsReport {
     pub bias_mps2: [f64; 3],
     /// Scale-factor errors s (dimensionless).
     pub scale_error: [f64; 3],
-    /// Mounting rotation μ of contract §3 (rad, small angles): the tilt (x, y) and yaw (z)
+    /// Mounting rotation μ of conventions §3 (rad, small angles): the tilt (x, y) and yaw (z)
     /// misalignment.
     pub misalignment_rad: [f64; 3],
     /// Non-orthogonality N (rad).
@@ -359,8 +359,8 @@ pub struct TruthReport {
     pub trajectory: TrajectoryReport,
 }
 
-/// The model of contract §3 as stored in every truth file.
-pub const ERROR_MODEL: &str = "f_meas = (I + E) f_true + b(t) + w, E = diag(s) + [mu]x + N (contract §3): s scale-factor errors, mu mounting rotation (small angles, rad; [mu]x f = mu x f), N symmetric zero-diagonal non-orthogonality, b(t) = b0 + random walk (m/s^2), w white noise. f_true = C_n^b (D^n - g^n) at the sample instant (no averaging over the sample interval). Angular rate: w_meas = w_ib^b + b_g + white noise. Vectors in the IMU message axes (FLU, REP-103) unless the key says FRD.";
+/// The model of conventions §3 as stored in every truth file.
+pub const ERROR_MODEL: &str = "f_meas = (I + E) f_true + b(t) + w, E = diag(s) + [mu]x + N (conventions §3): s scale-factor errors, mu mounting rotation (small angles, rad; [mu]x f = mu x f), N symmetric zero-diagonal non-orthogonality, b(t) = b0 + random walk (m/s^2), w white noise. f_true = C_n^b (D^n - g^n) at the sample instant (no averaging over the sample interval). Angular rate: w_meas = w_ib^b + b_g + white noise. Vectors in the IMU message axes (FLU, REP-103) unless the key says FRD.";
 
 /// Everything the report needs besides the statistics.
 pub struct ReportInputs<'a> {

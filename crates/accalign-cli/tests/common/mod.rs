@@ -10,21 +10,21 @@ use accalign_cli::msg::json::{JsonImu, JsonMessage};
 use accalign_cli::msg::ros::{Header, Imu, NavSatFix, NavSatStatus, RosMessage, Time, Vector3};
 use mcap::records::MessageHeader;
 
-/// A file of the shared data set (read in place, never copied).
-pub fn shared_data(rel: &str) -> PathBuf {
+/// A file of the repository's real data (`data/real/`, read in place, never copied).
+pub fn real_data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
+        .join("../../data/real")
         .join(rel)
 }
 
-/// The real Jackal robot log (BSD-3-Clause, see shared/data/README.md).
+/// The real Jackal robot log (BSD-3-Clause, see data/real/README.md).
 pub fn jackal() -> PathBuf {
-    shared_data("real/ros2-jackal/jackal_imu_odom.mcap")
+    real_data("ros2-jackal/jackal_imu_odom.mcap")
 }
 
 /// The rosbags-rs conformance bag (94 topics, Apache-2.0).
 pub fn conformance_bag() -> PathBuf {
-    shared_data("conformance/rosbags-rs/test_bag_mcap.mcap")
+    real_data("rosbags-rs/test_bag_mcap.mcap")
 }
 
 /// The `accalign` binary, with progress bars off.

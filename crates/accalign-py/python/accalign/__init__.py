@@ -1,13 +1,13 @@
 """accalign — strapdown compensation of accelerometer triads on a moving base.
 
-The Python face of ``accalign-core`` (contract §7): WGS-84 normal gravity, the motion (D)
+The Python face of ``accalign-core`` (conventions §7): WGS-84 normal gravity, the motion (D)
 terms and the Eötvös correction, analytic sensitivities and error budgets, the apparent
 vertical, two-position calibration, a streaming :class:`Compensator` and an
 :class:`AlignmentEstimator` — and the command-line tool's jobs on MCAP logs: :func:`replay`
 (compensate a log, estimate the triad's bias and misalignment) and :func:`simulate` (a log
 with known truth), returning NumPy arrays and writing the tool's files when asked.
 
-Conventions (contract §1–§2)
+Conventions (conventions §1–§2)
 ----------------------------
 * SI units and radians everywhere: m, s, rad, m/s, m/s²; 1 mGal = 1e-5 m/s².
 * Navigation frame n is local geodetic **NED** along the ellipsoid normal; the body frame b is

@@ -185,7 +185,7 @@ class Compensator:
 
 @final
 class AlignmentEstimator:
-    """The core's alignment accumulator (theory §9, contract §3, §5)."""
+    """The core's alignment accumulator (theory §9, conventions §3, §5)."""
 
     def __new__(cls, bias: bool, misalignment: bool, scale_factor: bool) -> "AlignmentEstimator": ...
     @property

@@ -1,5 +1,5 @@
 """Estimation of the triad's bias, mounting misalignment and scale factors from compensated
-readings on a moving base (core module ``alignment``; theory §9, contract §3 and §5).
+readings on a moving base (core module ``alignment``; theory §9, conventions §3 and §5).
 
 Model, in the triad's axes: ``f_meas = f_true + μ × f_true + diag(s) f_true + b``, with
 ``f_true = C_n^b (D^n − g^n)`` known from the navigation data (``expected_mps2`` of
@@ -30,7 +30,7 @@ _GROUPS = (
 
 class AlignmentEstimator:
     """Running least-squares estimate of bias b (m/s²), small-angle mounting misalignment μ
-    (rad) and, optionally, scale-factor errors s, in the triad's axes (contract §3, §5).
+    (rad) and, optionally, scale-factor errors s, in the triad's axes (conventions §3, §5).
 
     Parameters
     ----------
@@ -103,7 +103,7 @@ class AlignmentEstimator:
         Returns
         -------
         dict
-            Keys as the ``estimate`` block of the replay summary (contract §5) and the
+            Keys as the ``estimate`` block of the replay summary (conventions §5) and the
             ``accalign.Alignment`` schema: ``bias_mps2``, ``bias_sigma_mps2``,
             ``misalignment_rad``, ``misalignment_sigma_rad`` (arrays (3,)),
             ``scale_factor_error``, ``scale_factor_error_sigma`` (arrays (3,), or None when not

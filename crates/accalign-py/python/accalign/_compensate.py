@@ -1,5 +1,5 @@
 """Streaming compensation of triad readings (core module ``compensate``; theory §9
-conclusion 4; contract §1): ``f_comp^b = f_meas^b − C_n^b D^n``."""
+conclusion 4; conventions §1): ``f_comp^b = f_meas^b − C_n^b D^n``."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """Reference ellipsoid and normal gravity (core modules ``earth`` and ``gravity``; theory §0,
-§6.1, §6.2, §6.2a; contract §1, §2)."""
+§6.1, §6.2, §6.2a; conventions §1, §2)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from ._args import pack
 
 __all__ = ["ELLIPSOIDS", "GRAVITY_MODELS", "Radii", "radii", "normal_gravity", "gravity_vector"]
 
-#: Reference ellipsoids every ``ellipsoid=`` argument accepts (contract §2). Default WGS84.
+#: Reference ellipsoids every ``ellipsoid=`` argument accepts (conventions §2). Default WGS84.
 ELLIPSOIDS = ("WGS84", "GRS80")
 
 #: Normal-gravity models of the ``model=`` / ``gravity_model=`` arguments (theory §6.2):
@@ -90,7 +90,7 @@ def gravity_vector(
     model: str = "closed_form",
     ellipsoid: str = "WGS84",
 ) -> Any:
-    """Gravity vector in NED, ``g^n = γ(φ, h) (−ζ, −η, 1)`` (m/s², contract §1).
+    """Gravity vector in NED, ``g^n = γ(φ, h) (−ζ, −η, 1)`` (m/s², conventions §1).
 
     Parameters
     ----------

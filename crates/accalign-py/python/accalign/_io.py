@@ -1,11 +1,11 @@
 """MCAP logs: :func:`replay` compensates a log end to end and :func:`simulate` makes one with
-known truth — the ``accalign replay`` and ``accalign simulate`` commands (contract §4–§6) run
+known truth — the ``accalign replay`` and ``accalign simulate`` commands (conventions §4–§6) run
 from Python, returning NumPy arrays and writing the same files when asked.
 
 Both run the command-line tool's own code (crate ``accalign-cli``) with the GIL released; a
 Ctrl-C stops them as it stops the tool (no output file is left behind; it stops every run in
 progress, in any thread) and raises ``KeyboardInterrupt``. Errors follow the tool's exit codes
-(contract §6):
+(conventions §6):
 
 ========================  ===========  ===================================================
 exception                 exit code    when
@@ -128,7 +128,7 @@ def replay(
     d_model: str = "exact",
 ) -> Dict[str, Any]:
     """Compensates the accelerometer triad of the MCAP log ``path`` for the motion of its base
-    and estimates its bias and mounting misalignment — ``accalign replay`` (contract §4–§5).
+    and estimates its bias and mounting misalignment — ``accalign replay`` (conventions §4–§5).
 
     For every IMU sample the navigation state is interpolated at its stamp, the motion term
     ``D^n`` computed on the WGS-84 ellipsoid and ``f_comp = f_meas − C_n^b D^n`` formed; the
@@ -141,7 +141,7 @@ def replay(
     path : str or os.PathLike
         The log (read only).
     output : str or os.PathLike, optional
-        Also write the output MCAP of contract §5 here, exactly as ``accalign replay -o``
+        Also write the output MCAP of conventions §5 here, exactly as ``accalign replay -o``
         writes it (temporary file renamed on success). Default: no file.
     force : bool
         Replace an existing ``output`` (``--force``).
@@ -274,7 +274,7 @@ def simulate(
     """Simulates an IMU + GNSS log with known truth from a scenario — ``accalign simulate``.
 
     The trajectory is integrated on the WGS-84 ellipsoid, the true specific force is
-    ``f = C_n^b (D^n − g^n)`` from the core, and the triad's errors (contract §3), noise and
+    ``f = C_n^b (D^n − g^n)`` from the core, and the triad's errors (conventions §3), noise and
     the GNSS noise come from ChaCha8 generators seeded with the scenario's seed: the same
     scenario and seed give identical arrays and byte-identical files (those of the CLI).
 

@@ -1,5 +1,5 @@
 """Motion of the base: navigation state, the paper's parameters, the D terms, Eötvös and the
-specific force (core module ``motion``; theory §5, §6; contract §1)."""
+specific force (core module ``motion``; theory §5, §6; conventions §1)."""
 
 from __future__ import annotations
 
@@ -43,7 +43,7 @@ EOTVOS_MODELS = ("exact", "harlan", "classic")
 
 @dataclass(frozen=True, eq=False)  # fields may be arrays: identity equality, hashable
 class NavState:
-    """Navigation state of the base (contract §1). Every field may be a scalar or an array;
+    """Navigation state of the base (conventions §1). Every field may be a scalar or an array;
     the functions taking a state broadcast its fields against their other arguments.
 
     Attributes
@@ -120,7 +120,7 @@ class PaperMotion(NamedTuple):
 
 class DTerms(NamedTuple):
     """The paper's D terms (m/s²): north, east and **up** components of the motion term
-    ``D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n`` (contract §1), so that the NEU specific
+    ``D^n = dv^n/dt + (2 Ω_ie^n + ω_en^n) × v^n`` (conventions §1), so that the NEU specific
     force is ``(γζ + D1, γη + D2, γ + D)``. 1 mGal = 1e-5 m/s²."""
 
     D1: Any
@@ -134,7 +134,7 @@ class DTerms(NamedTuple):
 def paper_to_ned(
     V: Any, k: Any, hdot: Any = 0.0, Vdot: Any = 0.0, kdot: Any = 0.0, hddot: Any = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
-    """NED velocity and ``dv^n/dt`` from the paper's parameters (contract §1):
+    """NED velocity and ``dv^n/dt`` from the paper's parameters (conventions §1):
     ``v^n = (V cos k, V sin k, −ḣ)``,
     ``dv^n/dt = (V̇ cos k − V k̇ sin k, V̇ sin k + V k̇ cos k, −ḧ)``.
 
@@ -178,7 +178,7 @@ def d_terms(
     model: str = "exact",
     ellipsoid: str = "WGS84",
 ) -> DTerms:
-    """The paper's D terms from NED velocity and acceleration (theory §5, §6; contract §1).
+    """The paper's D terms from NED velocity and acceleration (theory §5, §6; conventions §1).
 
     Parameters
     ----------
@@ -299,7 +299,7 @@ def specific_force(
     d_model: str = "exact",
     ellipsoid: str = "WGS84",
 ) -> np.ndarray:
-    """Specific force in NED, ``f^n = D^n − g^n`` (m/s², contract §1): what a perfect triad
+    """Specific force in NED, ``f^n = D^n − g^n`` (m/s², conventions §1): what a perfect triad
     aligned with NED reads. At rest ``f^n = −g^n = (γζ, γη, −γ)``.
 
     Parameters

@@ -1,7 +1,7 @@
 """True versus apparent vertical and the error Γ of a tilted vertical accelerometer (core
-module ``vertical``; theory §3, §7; contract §1).
+module ``vertical``; theory §3, §7; conventions §1).
 
-Signs (contract §1): in NED a triad at rest reads ``f^n = −g^n``; the apparent-vertical angle
+Signs (conventions §1): in NED a triad at rest reads ``f^n = −g^n``; the apparent-vertical angle
 θ is the angle between ``f`` and ``−g``. Only the horizontal specific force tilts ``f``.
 """
 
