@@ -62,6 +62,31 @@ pub struct Compensated {
 /// Streaming compensator (theory §9 conclusion 4): stateless per sample, holds the Earth
 /// model, the deflection of the vertical, the gravity model and the D model (the physical
 /// ones by default).
+///
+/// # Examples
+///
+/// A level triad heading east at 100 m/s on the equator: the motion term is the Eötvös
+/// correction `E = 2 Ω V + V²/a` (theory §6.3; WGS-84 Ω = 7.292115e-5 rad/s, a = 6378137 m),
+/// the triad reads `E − γ_e` on its down axis (γ_e = 9.7803253359 m/s²), and compensation
+/// leaves `−γ_e`.
+///
+/// ```
+/// use accalign_core::compensate::Compensator;
+/// use accalign_core::frames::{Rotation, Vector};
+/// use accalign_core::motion::NavState;
+/// use approx::assert_relative_eq;
+///
+/// let (omega, a, v, gamma_e) = (7.292_115e-5, 6_378_137.0, 100.0, 9.780_325_335_9);
+/// let eotvos = 2.0 * omega * v + v * v / a;
+/// let state = NavState { v_ned_mps: Vector::new(0.0, v, 0.0), ..NavState::default() };
+/// let c_bn = Rotation::from_roll_pitch_yaw(0.0, 0.0, 90f64.to_radians());
+/// let comp = Compensator::default();
+/// let f_meas = comp.expected_reading(&c_bn, &state);
+/// assert_relative_eq!(f_meas.z(), eotvos - gamma_e, max_relative = 1e-12);
+/// let out = comp.compensate(&c_bn, &state, &f_meas);
+/// assert_relative_eq!(out.d_terms.d_mps2, -eotvos, max_relative = 1e-12);
+/// assert_relative_eq!(out.f_comp_mps2.z(), -gamma_e, max_relative = 1e-12);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Compensator {
     /// Reference ellipsoid and its normal gravity (WGS-84 by default).

@@ -69,7 +69,23 @@ frame!(
 );
 
 /// Three components in frame `F`. Units are those of the quantity (m, m/s, m/s², rad/s);
-/// the function returning or taking the vector names them.
+/// the function returning or taking the vector names them (conventions §1).
+///
+/// # Examples
+///
+/// A 3-4-5 triangle, and north × east = down in the right-handed NED frame:
+///
+/// ```
+/// use accalign_core::frames::{Ned, Vector};
+/// use approx::assert_relative_eq;
+///
+/// let v = Vector::<Ned>::new(3.0, 4.0, 0.0); // m/s
+/// assert_relative_eq!(v.norm(), 5.0, max_relative = 1e-15);
+/// assert_relative_eq!(v.dot(&Vector::new(1.0, 0.0, 0.0)), 3.0, max_relative = 1e-15);
+/// let (north, east) = (Vector::<Ned>::new(1.0, 0.0, 0.0), Vector::new(0.0, 1.0, 0.0));
+/// assert_eq!(north.cross(&east), Vector::new(0.0, 0.0, 1.0));
+/// assert_eq!((v * 2.0 - v).to_array(), [3.0, 4.0, 0.0]);
+/// ```
 #[derive(Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(transparent))]
@@ -170,6 +186,18 @@ impl Vector<Ned> {
         self.v.z
     }
     /// The same physical vector in ENU axes: `(e, n, −d)`.
+    ///
+    /// # Examples
+    ///
+    /// Gravity 9.8 m/s² down is 9.8 m/s² along −up; axis swaps are exact:
+    ///
+    /// ```
+    /// use accalign_core::frames::{Enu, Ned, Vector};
+    ///
+    /// let v = Vector::<Ned>::new(1.0, 2.0, 9.8);
+    /// assert_eq!(v.to_enu(), Vector::<Enu>::new(2.0, 1.0, -9.8));
+    /// assert_eq!(v.to_enu().to_ned(), v);
+    /// ```
     pub fn to_enu(&self) -> Vector<Enu> {
         Vector::new(self.v.y, self.v.x, -self.v.z)
     }
@@ -184,6 +212,18 @@ impl Vector<Enu> {
 
 impl Vector<Body> {
     /// The same physical vector in FLU axes: `(x, −y, −z)`.
+    ///
+    /// # Examples
+    ///
+    /// Forward stays forward; right is minus left, down minus up (exact):
+    ///
+    /// ```
+    /// use accalign_core::frames::{Body, Flu, Vector};
+    ///
+    /// let f = Vector::<Body>::new(0.1, 0.2, -9.8); // a level triad at rest, m/s²
+    /// assert_eq!(f.to_flu(), Vector::<Flu>::new(0.1, -0.2, 9.8));
+    /// assert_eq!(f.to_flu().to_frd(), f);
+    /// ```
     pub fn to_flu(&self) -> Vector<Flu> {
         Vector::new(self.v.x, -self.v.y, -self.v.z)
     }
@@ -244,7 +284,24 @@ impl<F: Frame> Mul<Vector<F>> for f64 {
 }
 
 /// A proper rotation taking vectors in frame `From` to frame `To`: the direction cosine matrix
-/// `C_From^To` of Groves' notation. `Rotation<Body, Ned>` is `C_b^n`.
+/// `C_From^To` of Groves' notation. `Rotation<Body, Ned>` is `C_b^n` (conventions §1).
+///
+/// # Examples
+///
+/// A level body heading east (yaw 90°): its forward axis points east, its right axis south,
+/// so a body vector (2, 1, 9.8) is (−1, 2, 9.8) in NED; the inverse `C_n^b` undoes it.
+///
+/// ```
+/// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+/// use approx::assert_relative_eq;
+/// use nalgebra::Vector3;
+///
+/// let c_bn = Rotation::<Body, Ned>::from_roll_pitch_yaw(0.0, 0.0, 90f64.to_radians());
+/// let v_n = c_bn * Vector::<Body>::new(2.0, 1.0, 9.8);
+/// assert_relative_eq!(*v_n.as_nalgebra(), Vector3::new(-1.0, 2.0, 9.8), epsilon = 1e-15);
+/// let v_b = c_bn.inverse() * v_n;
+/// assert_relative_eq!(*v_b.as_nalgebra(), Vector3::new(2.0, 1.0, 9.8), epsilon = 1e-15);
+/// ```
 #[derive(Clone, Copy, PartialEq)]
 pub struct Rotation<From: Frame, To: Frame> {
     r: Rotation3<f64>,
@@ -279,6 +336,24 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
 
     /// From a Hamilton unit quaternion `q` with `v_To = q v_From q*`, given as `(w, x, y, z)`.
     /// The quaternion is normalised; `None` if its norm is zero or not finite.
+    ///
+    /// # Examples
+    ///
+    /// `(cos 45°, 0, 0, sin 45°)` is a turn of 90° about z (down for `C_b^n`), the same as yaw
+    /// 90°: forward goes to east. The norm does not matter.
+    ///
+    /// ```
+    /// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+    /// use approx::assert_relative_eq;
+    /// use nalgebra::Vector3;
+    ///
+    /// let c = core::f64::consts::FRAC_1_SQRT_2;
+    /// let q = Rotation::<Body, Ned>::from_quaternion_wxyz(2.0 * c, 0.0, 0.0, 2.0 * c);
+    /// let c_bn = q.expect("non-zero, finite quaternion");
+    /// let east = c_bn * Vector::new(1.0, 0.0, 0.0);
+    /// assert_relative_eq!(*east.as_nalgebra(), Vector3::new(0.0, 1.0, 0.0), epsilon = 1e-15);
+    /// assert!(Rotation::<Body, Ned>::from_quaternion_wxyz(0.0, 0.0, 0.0, 0.0).is_none());
+    /// ```
     pub fn from_quaternion_wxyz(w: f64, x: f64, y: f64, z: f64) -> Option<Self> {
         let q = Quaternion::new(w, x, y, z);
         let n = q.norm();
@@ -292,6 +367,25 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
 
     /// From roll φ, pitch θ, yaw ψ (rad), the aerospace 3-2-1 sequence: `C = Rz(ψ) Ry(θ) Rx(φ)`,
     /// which for `Rotation<Body, Ned>` is the usual `C_b^n` of heading ψ, pitch θ, roll φ.
+    ///
+    /// # Examples
+    ///
+    /// Nose up 30°: the forward axis is (cos 30°, 0, −sin 30°) in NED; rolled right 30°, the
+    /// body's down axis leans west, (0, −sin 30°, cos 30°).
+    ///
+    /// ```
+    /// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+    /// use approx::assert_relative_eq;
+    /// use nalgebra::Vector3;
+    ///
+    /// let (s, c) = (0.5, 0.75f64.sqrt()); // sin 30°, cos 30°
+    /// let pitch = Rotation::<Body, Ned>::from_roll_pitch_yaw(0.0, 30f64.to_radians(), 0.0);
+    /// let fwd = pitch * Vector::new(1.0, 0.0, 0.0);
+    /// assert_relative_eq!(*fwd.as_nalgebra(), Vector3::new(c, 0.0, -s), epsilon = 1e-15);
+    /// let roll = Rotation::<Body, Ned>::from_roll_pitch_yaw(30f64.to_radians(), 0.0, 0.0);
+    /// let down = roll * Vector::new(0.0, 0.0, 1.0);
+    /// assert_relative_eq!(*down.as_nalgebra(), Vector3::new(0.0, -s, c), epsilon = 1e-15);
+    /// ```
     pub fn from_roll_pitch_yaw(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Self {
         Self::from_nalgebra(Rotation3::from_euler_angles(roll_rad, pitch_rad, yaw_rad))
     }
@@ -333,6 +427,21 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
     }
 
     /// Composition: first `self` (`From → To`), then `next` (`To → Next`).
+    ///
+    /// # Examples
+    ///
+    /// Yaw 30° then a further 60° about the same down axis is yaw 90°: forward goes to east.
+    ///
+    /// ```
+    /// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+    /// use approx::assert_relative_eq;
+    /// use nalgebra::Vector3;
+    ///
+    /// let yaw30 = Rotation::<Body, Ned>::from_roll_pitch_yaw(0.0, 0.0, 30f64.to_radians());
+    /// let yaw60 = Rotation::<Ned, Ned>::from_roll_pitch_yaw(0.0, 0.0, 60f64.to_radians());
+    /// let east = yaw30.and_then(&yaw60) * Vector::new(1.0, 0.0, 0.0);
+    /// assert_relative_eq!(*east.as_nalgebra(), Vector3::new(0.0, 1.0, 0.0), epsilon = 1e-15);
+    /// ```
     pub fn and_then<Next: Frame>(&self, next: &Rotation<To, Next>) -> Rotation<From, Next> {
         Rotation::from_nalgebra(next.r * self.r)
     }
@@ -359,7 +468,19 @@ impl<A: Frame, B: Frame, C: Frame> Mul<Rotation<A, B>> for Rotation<B, C> {
     }
 }
 
-/// `C_Enu^Ned`: swap the horizontal axes and flip the vertical.
+/// `C_Enu^Ned`: swap the horizontal axes and flip the vertical (conventions §1).
+///
+/// # Examples
+///
+/// The same as [`Vector::to_ned`], exactly:
+///
+/// ```
+/// use accalign_core::frames::{Enu, Ned, Vector, enu_to_ned};
+///
+/// let up = Vector::<Enu>::new(0.0, 0.0, 9.8);
+/// assert_eq!(enu_to_ned() * up, Vector::<Ned>::new(0.0, 0.0, -9.8));
+/// assert_eq!(enu_to_ned() * Vector::new(1.0, 2.0, 3.0), Vector::new(2.0, 1.0, -3.0));
+/// ```
 pub fn enu_to_ned() -> Rotation<Enu, Ned> {
     Rotation::from_matrix_unchecked(Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0))
 }
@@ -370,7 +491,26 @@ pub fn flu_to_frd() -> Rotation<Flu, Body> {
 }
 
 /// `C_b^n` from a ROS orientation: the quaternion of body FLU in world ENU (REP-103),
-/// `C_flu^enu`, turned into `C_frd^ned = C_enu^ned C_flu^enu C_frd^flu`.
+/// `C_flu^enu`, turned into `C_frd^ned = C_enu^ned C_flu^enu C_frd^flu` (conventions §1).
+///
+/// # Examples
+///
+/// A ROS body at the identity faces east (REP-103); yawed 90° left about up it faces north,
+/// and the FRD forward axis is then north in NED:
+///
+/// ```
+/// use accalign_core::frames::{Rotation, Vector, body_to_ned_from_ros};
+/// use approx::assert_relative_eq;
+/// use nalgebra::Vector3;
+///
+/// let forward = Vector::new(1.0, 0.0, 0.0);
+/// let east = body_to_ned_from_ros(&Rotation::identity()) * forward;
+/// assert_relative_eq!(*east.as_nalgebra(), Vector3::new(0.0, 1.0, 0.0), epsilon = 1e-15);
+/// let c = core::f64::consts::FRAC_1_SQRT_2;
+/// let q = Rotation::from_quaternion_wxyz(c, 0.0, 0.0, c).expect("unit quaternion");
+/// let north = body_to_ned_from_ros(&q) * forward;
+/// assert_relative_eq!(*north.as_nalgebra(), Vector3::new(1.0, 0.0, 0.0), epsilon = 1e-15);
+/// ```
 pub fn body_to_ned_from_ros(q_enu_flu: &Rotation<Flu, Enu>) -> Rotation<Body, Ned> {
     flu_to_frd()
         .inverse()

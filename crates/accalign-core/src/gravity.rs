@@ -19,6 +19,25 @@ pub struct Deflection {
 
 /// Somigliana's normal gravity on the ellipsoid surface (m/s²):
 /// `γ = γ_e (1 + k sin²φ) / sqrt(1 − e2 sin²φ)` (theory §0).
+///
+/// # Examples
+///
+/// Normal gravity on the equator is `γ_e` = 9.7803253359 m/s² and at both poles `γ_p` =
+/// 9.8321849378 m/s² (WGS-84, NGA.STND.0036 table 3.4); at 45° it is 9.80619776937324 m/s²
+/// (`height_terms[0].g0_somigliana_mps2` of `tests/data/test_vectors.json`):
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::somigliana_mps2;
+/// use approx::assert_relative_eq;
+/// use core::f64::consts::{FRAC_PI_2, FRAC_PI_4};
+///
+/// let gamma = |lat_rad| somigliana_mps2(&WGS84, lat_rad);
+/// assert_relative_eq!(gamma(0.0), 9.780_325_335_9, max_relative = 1e-15);
+/// assert_relative_eq!(gamma(FRAC_PI_2), 9.832_184_937_8, max_relative = 1e-11);
+/// assert_relative_eq!(gamma(-FRAC_PI_2), 9.832_184_937_8, max_relative = 1e-11);
+/// assert_relative_eq!(gamma(FRAC_PI_4), 9.806_197_769_373_24, max_relative = 1e-14);
+/// ```
 pub fn somigliana_mps2(ell: &Ellipsoid, lat_rad: f64) -> f64 {
     let s2 = sin(lat_rad) * sin(lat_rad);
     ell.gamma_equator_mps2 * (1.0 + ell.somigliana_k * s2) / sqrt(1.0 - ell.e2() * s2)
@@ -27,8 +46,32 @@ pub fn somigliana_mps2(ell: &Ellipsoid, lat_rad: f64) -> f64 {
 /// Magnitude of normal gravity (m/s²) at geodetic latitude `lat_rad` and ellipsoidal height
 /// `h_m ≥ 0`, in closed form from ellipsoidal-harmonic coordinates (theory §6.2a; Li & Götze
 /// 2001, Hofmann-Wellenhof & Moritz 2006 eqs. 2-113 ff.). Equals [`somigliana_mps2`] at h = 0
-/// to 1e-12 m/s². Below the ellipsoid (h < 0) the formula is outside its domain; callers that
-/// may go there should use [`normal_gravity_free_air_2nd_order_mps2`].
+/// to 4e-12 m/s², the rounding of the published γ_e (theory §6.2a). Below the ellipsoid
+/// (h < 0) the formula is outside its domain; callers that may go there should use
+/// [`normal_gravity_free_air_2nd_order_mps2`].
+///
+/// # Examples
+///
+/// On the ellipsoid it is Somigliana's γ: `γ_e` = 9.7803253359 m/s² on the equator, `γ_p` =
+/// 9.8321849378 m/s² at the pole (WGS-84, NGA.STND.0036 table 3.4), 9.806197769377 m/s² at
+/// 45° (theory §6.2a, evaluated with mpmath). 10 km above the equator
+/// it follows the second-order free-air formula of Hofmann-Wellenhof & Moritz (2006)
+/// eq. 2-124, `γ_e [1 − 2 (1 + f + m) h/a + 3 h²/a²]`, m = ω²a²b/GM = 0.00344978650684
+/// (TR8350.2 table 3.3), to that formula's first-order error (here 1.2 µm/s²):
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::normal_gravity_mps2;
+/// use approx::assert_relative_eq;
+///
+/// let gamma = |lat_rad: f64, h_m| normal_gravity_mps2(&WGS84, lat_rad, h_m);
+/// assert_relative_eq!(gamma(0.0, 0.0), 9.780_325_335_9, max_relative = 1e-12);
+/// assert_relative_eq!(gamma(90f64.to_radians(), 0.0), 9.832_184_937_8, max_relative = 1e-11);
+/// assert_relative_eq!(gamma(45f64.to_radians(), 0.0), 9.806_197_769_377, epsilon = 2e-12);
+/// let (a, f, m, h) = (6_378_137.0, 1.0 / 298.257_223_563, 3.449_786_506_84e-3, 10_000.0);
+/// let free_air = 9.780_325_335_9 * (1.0 - 2.0 * (1.0 + f + m) * h / a + 3.0 * h * h / (a * a));
+/// assert_relative_eq!(gamma(0.0, h), free_air, epsilon = 2e-6); // 0.2 mGal of 3086 mGal
+/// ```
 pub fn normal_gravity_mps2(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
     let (rho, z) = ell.meridian_plane(lat_rad, h_m);
     let ee = ell.linear_eccentricity_m();
@@ -116,6 +159,23 @@ pub fn normal_gravity_free_air_2nd_order_mps2(ell: &Ellipsoid, lat_rad: f64, h_m
 /// Gravitation (mass attraction only) at the ellipsoid surface below the point (m/s²):
 /// `G0 = g0 + Ω3² r0 cos φc cos φ`, i.e. the paper's relation `g = G0 − Ω3² r0 cos φc cos φ`
 /// solved for G0, with g0 Somigliana and r0, φc exact (theory §6.2).
+///
+/// # Examples
+///
+/// On the equator `G0 = γ_e + Ω² a`; at 45° it is 9.82318407438536 m/s²
+/// (`height_terms[0].G0_mps2` of `tests/data/test_vectors.json`):
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::gravitation_surface_mps2;
+/// use approx::assert_relative_eq;
+///
+/// let (gamma_e, omega, a) = (9.780_325_335_9, 7.292_115e-5, 6_378_137.0); // WGS-84
+/// let g0 = gravitation_surface_mps2(&WGS84, 0.0);
+/// assert_relative_eq!(g0, gamma_e + omega * omega * a, max_relative = 1e-15);
+/// let g45 = gravitation_surface_mps2(&WGS84, core::f64::consts::FRAC_PI_4);
+/// assert_relative_eq!(g45, 9.823_184_074_385_36, max_relative = 1e-14);
+/// ```
 pub fn gravitation_surface_mps2(ell: &Ellipsoid, lat_rad: f64) -> f64 {
     let r0 = ell.geocentric_radius_m(lat_rad);
     let phic = ell.geocentric_latitude_rad(lat_rad, 0.0);
@@ -138,6 +198,26 @@ pub fn gravitation_eq9_mps2(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
 /// The paper's height term, exact in eq. (8) (m/s²):
 /// `D_h = G0 [(1 + h/r0)^−2 − 1] − Ω3² h cos φc cos φ` (theory §6.2), so that gravity at the
 /// point is `g0 + D_h`.
+///
+/// # Examples
+///
+/// 10 km above the equator (`height_terms[3]` of `tests/data/test_vectors.json`): the exact
+/// eq. (8) term is −0.030755582943602 m/s², the linear one of eq. (9)
+/// −0.0308278072260457 m/s², which is `−(2 G0/a + Ω²) h` with `G0 = γ_e + Ω² a`:
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::{height_term_linear_mps2, height_term_mps2};
+/// use approx::assert_relative_eq;
+///
+/// let (gamma_e, omega, a, h) = (9.780_325_335_9, 7.292_115e-5, 6_378_137.0, 10_000.0);
+/// let g0 = gamma_e + omega * omega * a;
+/// let linear = height_term_linear_mps2(&WGS84, 0.0, h);
+/// assert_relative_eq!(linear, -(2.0 * g0 / a + omega * omega) * h, max_relative = 1e-13);
+/// assert_relative_eq!(linear, -3.082_780_722_604_57e-2, max_relative = 1e-12);
+/// let exact = height_term_mps2(&WGS84, 0.0, h);
+/// assert_relative_eq!(exact, -3.075_558_294_360_2e-2, max_relative = 1e-12);
+/// ```
 pub fn height_term_mps2(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
     gravitation_eq8_mps2(ell, lat_rad, h_m)
         - gravitation_surface_mps2(ell, lat_rad)
@@ -161,6 +241,29 @@ fn centrifugal_height_part(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
 /// variants are Somigliana plus its height term `g0 + D_h`, from eq. (8) or linear from
 /// eq. (9) (theory §6.2). The spec's `specific_force_vector` uses the linear one, which errs by
 /// ≈ 3 G0 h²/r0² plus the ellipsoidal part of the gradient (1.5 mGal at 2 km).
+///
+/// # Examples
+///
+/// At 45°N the closed form is 9.806197769377 m/s² on the ellipsoid (theory §6.2a), where the
+/// paper's variants are Somigliana's g0 = 9.80619776937324 m/s²; 1 km up they are `g0 + D_h`
+/// of `height_terms[1]` in `tests/data/test_vectors.json` (D_h = −0.00308735917978055 from
+/// eq. (8), −0.00308808586466121 linear, m/s²):
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::GravityModel;
+/// use approx::assert_relative_eq;
+///
+/// let g = |model: GravityModel, h_m| model.magnitude_mps2(&WGS84, 45f64.to_radians(), h_m);
+/// assert_eq!(GravityModel::default(), GravityModel::ClosedForm);
+/// assert_relative_eq!(g(GravityModel::ClosedForm, 0.0), 9.806_197_769_377, epsilon = 2e-12);
+/// let g0 = 9.806_197_769_373_24;
+/// assert_relative_eq!(g(GravityModel::PaperEq9Linear, 0.0), g0, max_relative = 1e-14);
+/// let eq8 = g(GravityModel::PaperEq8, 1000.0);
+/// assert_relative_eq!(eq8, g0 - 3.087_359_179_780_55e-3, max_relative = 1e-14);
+/// let eq9 = g(GravityModel::PaperEq9Linear, 1000.0);
+/// assert_relative_eq!(eq9, g0 - 3.088_085_864_661_21e-3, max_relative = 1e-14);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum GravityModel {
@@ -201,6 +304,28 @@ impl GravityModel {
 
 /// Gravity vector in NED (m/s²): `g^n = γ(φ, h) (−ζ, −η, 1)` with γ the closed-form normal
 /// gravity at the point (conventions §1, theory §5.6).
+///
+/// # Examples
+///
+/// Straight down with magnitude `γ_e` = 9.7803253359 m/s² on the equator (WGS-84); at 45°N
+/// with the deflection ζ = 5e-5 rad, η = −3e-5 rad it is minus the reading at rest of
+/// `specific_force_vector[0]` in `tests/data/test_vectors.json` (there north, east, up, with
+/// Somigliana's γ, which the closed form reproduces to 4e-12 m/s²):
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::{Deflection, gravity_ned};
+/// use approx::{assert_abs_diff_eq, assert_relative_eq};
+///
+/// let g = gravity_ned(&WGS84, 0.0, 0.0, Deflection::default());
+/// assert_abs_diff_eq!(g.north().hypot(g.east()), 0.0);
+/// assert_relative_eq!(g.down(), 9.780_325_335_9, max_relative = 1e-12);
+/// let deflection = Deflection { zeta_rad: 5e-5, eta_rad: -3e-5 };
+/// let g = gravity_ned(&WGS84, 45f64.to_radians(), 0.0, deflection);
+/// assert_relative_eq!(g.north(), -4.903_098_884_686_62e-4, max_relative = 1e-12);
+/// assert_relative_eq!(g.east(), 2.941_859_330_811_97e-4, max_relative = 1e-12);
+/// assert_relative_eq!(g.down(), 9.806_197_769_373_24, max_relative = 1e-12);
+/// ```
 pub fn gravity_ned(ell: &Ellipsoid, lat_rad: f64, h_m: f64, deflection: Deflection) -> Vector<Ned> {
     GravityModel::ClosedForm.gravity_ned(ell, lat_rad, h_m, deflection)
 }
@@ -221,6 +346,30 @@ pub fn gravity_ned(ell: &Ellipsoid, lat_rad: f64, h_m: f64, deflection: Deflecti
 /// 1e-12 m/s² of [`GravityModel::magnitude_mps2`]: test `gravity_cache_matches_exact_path`
 /// finds at most 1e-13 m/s² over latitudes 0–89°, heights 0–20 km, all models and both
 /// ellipsoids. Non-finite inputs bypass the cache.
+///
+/// # Examples
+///
+/// Northward from the equator one exact evaluation serves the first 100 m, every value within
+/// 5e-12 m/s² (the closed form reproduces the published γ_e to 4e-12 m/s², theory §6.2a) of
+/// Somigliana's series near the equator, `γ_e (1 + (k + e²/2) φ²)`, which rises by 1.3e-11
+/// m/s² over those 100 m (WGS-84: γ_e = 9.7803253359 m/s², k = 0.00193185265241,
+/// e² = 0.00669437999014):
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::{GravityCache, GravityModel};
+/// use approx::assert_abs_diff_eq;
+///
+/// let (gamma_e, k, e2) = (9.780_325_335_9, 1.931_852_652_41e-3, 6.694_379_990_14e-3);
+/// let mut cache = GravityCache::new();
+/// for i in 0..=100 {
+///     let lat_rad = 1.6e-7 * f64::from(i); // ≈ 1 m steps
+///     let gamma = cache.magnitude_mps2(GravityModel::ClosedForm, &WGS84, lat_rad, 0.0);
+///     let series = gamma_e * (1.0 + (k + 0.5 * e2) * lat_rad * lat_rad);
+///     assert_abs_diff_eq!(gamma, series, epsilon = 5e-12);
+/// }
+/// assert_eq!(cache.refreshes(), 1);
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GravityCache {
     base: Option<GravityBase>,

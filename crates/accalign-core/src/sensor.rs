@@ -111,6 +111,25 @@ pub enum SensorError {
 /// The single-axis instrument of Fig. 1 (theory §1, eq. (A1)): a proof mass `m` on a spring of
 /// stiffness `k + Δk` with damping `c`, its displacement `x` read on a scale with zero reading
 /// `x(0)`: `m p² x + c p x + k x = m (f·1sa)`.
+///
+/// # Examples
+///
+/// `single_axis_model` of `tests/data/test_vectors.json`: m = 0.01 kg, c = 1 N·s/m,
+/// k = 100 N/m, Δk = 0.01 N/m, x(0) = 1e-7 m give ω_n = sqrt(k/m) = 100 rad/s,
+/// ζ_d = c/(2 sqrt(km)) = 0.5, a0 = (k/m) x(0) = 1e-3 m/s² and a1 = k/(k + Δk) = 100/100.01.
+///
+/// ```
+/// use accalign_core::sensor::{SensorError, SingleAxisInstrument};
+/// use approx::assert_relative_eq;
+///
+/// let inst = SingleAxisInstrument::new(0.01, 1.0, 100.0, 0.01, 1e-7)?;
+/// assert_relative_eq!(inst.natural_frequency_radps(), 100.0, max_relative = 1e-15);
+/// assert_relative_eq!(inst.damping_ratio(), 0.5, max_relative = 1e-15);
+/// assert_relative_eq!(inst.bias_mps2(), 1e-3, max_relative = 1e-14);
+/// assert_relative_eq!(inst.axis_model().a1, 0.999_900_009_999_000_1, max_relative = 1e-15);
+/// assert_relative_eq!(inst.scale_factor_error_first_order(), -1e-4, max_relative = 1e-14);
+/// # Ok::<(), SensorError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SingleAxisInstrument {
     mass_kg: f64,
@@ -262,6 +281,23 @@ impl AxisModel {
     /// `θ_res = arccos[(1 − a0/|f|)/a1]` (theory §1), evaluated without cancellation as
     /// `2 asin(sqrt((a0/|f| + δa1)/(2 a1)))`. `f_norm_mps2 = |f|` (m/s²) must be > 0 and
     /// `a1 > 0`; [`SensorError::NoServoSolution`] when there is no real solution.
+    ///
+    /// # Examples
+    ///
+    /// No bias and a scale-factor error of 1e-4: `θ_res = arccos(1/1.0001)` ≈ `sqrt(2e-4)` =
+    /// 0.0141 rad, a 1e-4 error made a 49′ angle error by the square-root law.
+    ///
+    /// ```
+    /// use accalign_core::sensor::{AxisModel, SensorError};
+    /// use approx::assert_relative_eq;
+    ///
+    /// let axis = AxisModel::from_scale_error(0.0, 1e-4);
+    /// let theta = axis.servo_residual_angle_rad(9.80665)?;
+    /// assert_relative_eq!(theta, (1.0f64 / 1.0001).acos(), max_relative = 1e-10);
+    /// let approx_theta = axis.servo_residual_angle_approx_rad(9.80665)?;
+    /// assert_relative_eq!(approx_theta, 2e-4f64.sqrt(), max_relative = 1e-12);
+    /// # Ok::<(), SensorError>(())
+    /// ```
     pub fn servo_residual_angle_rad(&self, f_norm_mps2: f64) -> Result<f64, SensorError> {
         let one_minus_cos = self.servo_one_minus_cos(f_norm_mps2)?;
         Ok(2.0 * asin(sqrt(0.5 * one_minus_cos)))
@@ -317,6 +353,32 @@ pub struct NonOrthogonality {
 /// with `[μ]×` the skew matrix of `μ` (`[μ]× f = μ × f`) and `N` symmetric with a zero
 /// diagonal. Row `i` of `I + E` is the sensitive axis of instrument `i` scaled by its scale
 /// factor `a1_i = 1 + s_i` (theory §1). The default has no error.
+///
+/// # Examples
+///
+/// A level triad at rest (true `f = (0, 0, −9.8)` m/s²) with a z scale error of 1e-3, a z
+/// bias of 0.01 m/s² and a mounting rotation of 1 mrad about x: by hand
+/// `f_z = −9.8 · 1.001 + 0.01` and `f_y = (μ × f)_y = −μ_x f_z = 9.8e-3` m/s²;
+/// [`TriadErrors::correct`] undoes it.
+///
+/// ```
+/// use accalign_core::frames::{Body, Vector};
+/// use accalign_core::sensor::{SensorError, TriadErrors};
+/// use approx::{assert_abs_diff_eq, assert_relative_eq};
+///
+/// let errors = TriadErrors {
+///     bias_mps2: Vector::new(0.0, 0.0, 0.01), // m/s²
+///     scale_error: [0.0, 0.0, 1e-3],
+///     misalignment_rad: Vector::new(1e-3, 0.0, 0.0),
+///     ..TriadErrors::default()
+/// };
+/// let f_true = Vector::<Body>::new(0.0, 0.0, -9.8);
+/// let f_meas = errors.measure(&f_true);
+/// assert_relative_eq!(f_meas.z(), -9.8 * 1.001 + 0.01, max_relative = 1e-15);
+/// assert_relative_eq!(f_meas.y(), 9.8e-3, max_relative = 1e-14);
+/// assert_abs_diff_eq!((errors.correct(&f_meas)? - f_true).norm(), 0.0, epsilon = 1e-14);
+/// # Ok::<(), SensorError>(())
+/// ```
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TriadErrors {

@@ -53,6 +53,21 @@ pub fn apparent_vertical_angle_rad<F: Frame>(
 /// Small-angle tilt of `f` (m/s², NED) from the ellipsoid normal, `θ ≈ sqrt(f_N² + f_E²)/|f|`
 /// (rad) (theory §3, the recommended small-angle form: it is `sin θ` exactly). `f` must be
 /// finite and non-zero.
+///
+/// # Examples
+///
+/// The second case of `apparent_vertical_angle` in `tests/data/test_vectors.json`,
+/// f = (0.05, 0, 9.70) m/s² north, east, up: 0.005154570696454762 rad.
+///
+/// ```
+/// use accalign_core::frames::{Ned, Vector};
+/// use accalign_core::vertical::apparent_vertical_angle_small_rad;
+/// use approx::assert_relative_eq;
+///
+/// let theta = apparent_vertical_angle_small_rad(&Vector::<Ned>::new(0.05, 0.0, -9.70))?;
+/// assert_relative_eq!(theta, 5.154_570_696_454_762e-3, max_relative = 1e-14);
+/// # Ok::<(), accalign_core::vertical::VerticalError>(())
+/// ```
 pub fn apparent_vertical_angle_small_rad(f: &Vector<Ned>) -> Result<f64, VerticalError> {
     let norm = InvalidInput::positive("|f_mps2|", f.norm())?;
     Ok(horizontal_specific_force_mps2(f) / norm)
@@ -80,6 +95,21 @@ pub fn apparent_vertical_angle_small_over_g_rad(
 /// 0.1476 rad instead of 5.15e-3 rad), and it is ill-conditioned for small θ (an error ε in
 /// `f_z/g` becomes an angle error ≈ sqrt(2ε)). [`VerticalError::OutsideArccosDomain`] when
 /// `|f_z| > g`. Use [`apparent_vertical_angle_rad`] instead.
+///
+/// # Examples
+///
+/// The 0.1476 rad above, `theta_paper_eq1_arccos_fz_over_g` of `apparent_vertical_angle[1]`
+/// in `tests/data/test_vectors.json`, where the true angle is 5.15e-3 rad:
+///
+/// ```
+/// use accalign_core::frames::{Ned, Vector};
+/// use accalign_core::vertical::paper_eq1_angle_legacy_rad;
+/// use approx::assert_relative_eq;
+///
+/// let theta = paper_eq1_angle_legacy_rad(&Vector::<Ned>::new(0.05, 0.0, -9.70), 9.80665)?;
+/// assert_relative_eq!(theta, 0.147_614_651_757_035_6, max_relative = 1e-12);
+/// # Ok::<(), accalign_core::vertical::VerticalError>(())
+/// ```
 pub fn paper_eq1_angle_legacy_rad(f: &Vector<Ned>, g_mps2: f64) -> Result<f64, VerticalError> {
     let g = InvalidInput::positive("g_mps2", g_mps2)?;
     let ratio = -InvalidInput::finite("f_mps2.down", f.down())? / g;
@@ -115,6 +145,25 @@ impl Tilt {
 /// i.e. `(north, east) = θ (f_N, f_E)/sqrt(f_N² + f_E²)`. If `f` is vertical the direction
 /// is undefined and θ (0 or π) is returned as the north component. At rest this is the
 /// deflection (ζ, η) to first order.
+///
+/// # Examples
+///
+/// At rest with ζ = 5e-5 rad, η = −3e-5 rad a triad reads `f = −g^n = γ (ζ, η, −1)`: the tilt
+/// is (ζ, η) to first order, and its angle is `theta_f_vs_ellipsoid_normal_rad` =
+/// 5.83095188823689e-5 rad of `specific_force_vector[0]` in `tests/data/test_vectors.json`.
+///
+/// ```
+/// use accalign_core::frames::{Ned, Vector};
+/// use accalign_core::vertical::tilt_ned;
+/// use approx::assert_relative_eq;
+///
+/// let (zeta, eta, gamma) = (5e-5, -3e-5, 9.806_197_769_373_24);
+/// let tilt = tilt_ned(&Vector::<Ned>::new(gamma * zeta, gamma * eta, -gamma))?;
+/// assert_relative_eq!(tilt.north_rad, zeta, max_relative = 1e-8);
+/// assert_relative_eq!(tilt.east_rad, eta, max_relative = 1e-8);
+/// assert_relative_eq!(tilt.angle_rad(), 5.830_951_888_236_89e-5, max_relative = 1e-13);
+/// # Ok::<(), accalign_core::vertical::VerticalError>(())
+/// ```
 pub fn tilt_ned(f: &Vector<Ned>) -> Result<Tilt, VerticalError> {
     InvalidInput::unit("f_mps2", f)?;
     let h = horizontal_specific_force_mps2(f);
@@ -160,6 +209,19 @@ pub fn horizontal_force_great_circle_mps2(omega_radps: f64, speed_mps: f64, lat_
 /// Γ (m/s²) for great-circle flight, `Γ ≈ 2 Ω3 V |ε sin φ|` (theory §7, the paper's formula):
 /// tilt `tilt_rad` = ε (rad), other arguments as in [`horizontal_force_great_circle_mps2`].
 /// The paper's example (Ω3 = 7.3e-5, pole, 78 m/s, ε = 2.9e-4) gives 3.3e-6 m/s² ≈ 0.3 mGal.
+///
+/// # Examples
+///
+/// The paper's example, by hand `2 Ω3 V ε` = 3.30e-6 m/s²:
+///
+/// ```
+/// use accalign_core::vertical::gamma_great_circle_mps2;
+/// use approx::assert_relative_eq;
+///
+/// let gamma = gamma_great_circle_mps2(2.9e-4, 7.3e-5, 78.0, 90f64.to_radians());
+/// assert_relative_eq!(gamma, 2.0 * 7.3e-5 * 78.0 * 2.9e-4, max_relative = 1e-14);
+/// assert_relative_eq!(gamma, 3.3e-6, max_relative = 1e-3); // ≈ 0.33 mGal
+/// ```
 pub fn gamma_great_circle_mps2(
     tilt_rad: f64,
     omega_radps: f64,
@@ -198,6 +260,23 @@ pub fn max_tilt_rad(gamma_allowed_mps2: f64, f_h_mps2: f64) -> Result<f64, Verti
 /// `gamma_allowed_mps2` (m/s², ≥ 0) at speed `speed_mps` (m/s) and latitude `lat_rad` (rad)
 /// with Earth rate `omega_radps` (rad/s): `ε = Γ_allowed/(2 Ω3 V |sin φ|)` (theory §7; 1 mGal
 /// at 78 m/s at the pole allows ≈ 3.0′). `f64::INFINITY` on the equator or at V = 0.
+///
+/// # Examples
+///
+/// 1 mGal at 78 m/s at the pole, Ω3 = 7.292115e-5 rad/s: by hand `1e-5 / (2 Ω3 V)` =
+/// 8.79e-4 rad = 3.02′.
+///
+/// ```
+/// use accalign_core::vertical::max_tilt_great_circle_rad;
+/// use approx::assert_relative_eq;
+///
+/// let (omega, v) = (7.292_115e-5, 78.0);
+/// let eps = max_tilt_great_circle_rad(1e-5, omega, v, 90f64.to_radians())?;
+/// assert_relative_eq!(eps, 1e-5 / (2.0 * omega * v), max_relative = 1e-14);
+/// assert_relative_eq!(eps.to_degrees() * 60.0, 3.022, max_relative = 1e-3); // arcmin
+/// assert!(max_tilt_great_circle_rad(1e-5, omega, v, 0.0)?.is_infinite());
+/// # Ok::<(), accalign_core::vertical::VerticalError>(())
+/// ```
 pub fn max_tilt_great_circle_rad(
     gamma_allowed_mps2: f64,
     omega_radps: f64,
