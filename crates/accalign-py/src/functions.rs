@@ -126,6 +126,25 @@ pub fn radii<'py>(py: Python<'py>, columns: Columns<'py>, ellipsoid: &str) -> Ou
     })
 }
 
+/// Geodetic → ECEF (m), theory §0, §5.3. Columns: `lat`, `lon` (rad), `h` (m) → `x, y, z`.
+#[pyfunction]
+pub fn geodetic_to_ecef<'py>(py: Python<'py>, columns: Columns<'py>, ellipsoid: &str) -> Out<'py> {
+    let ell = ellipsoid_named(ellipsoid)?;
+    map_rows(py, &columns, |&[lat, lon, h]: &[f64; 3]| {
+        Ok(ell.ecef(lat, lon, h).to_array())
+    })
+}
+
+/// ECEF → geodetic, theory §0, §5.3. Columns: `r_ecef` (3, m) → `lat`, `lon` (rad), `h` (m).
+#[pyfunction]
+pub fn ecef_to_geodetic<'py>(py: Python<'py>, columns: Columns<'py>, ellipsoid: &str) -> Out<'py> {
+    let ell = ellipsoid_named(ellipsoid)?;
+    map_rows(py, &columns, |r: &[f64; 3]| {
+        let (lat, lon, h) = ell.geodetic(&vec3(r));
+        Ok([lat, lon, h])
+    })
+}
+
 fn paper_motion(r: &[f64]) -> PaperMotion {
     PaperMotion {
         speed_mps: r[0],

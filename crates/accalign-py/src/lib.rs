@@ -16,7 +16,7 @@
 //!
 //! | module | content |
 //! | --- | --- |
-//! | [`functions`] | vectorised gravity, radii, D terms, Eötvös, specific force, sensitivities, allocation, triad σ, θ, Γ, two-position calibration |
+//! | [`functions`] | vectorised gravity, radii, geodetic ↔ ECEF, D terms, Eötvös, specific force, sensitivities, allocation, triad σ, θ, Γ, two-position calibration |
 //! | [`compensate`] | `Compensator` |
 //! | [`alignment`] | `AlignmentEstimator` |
 //! | [`convert`] | argument arrays ↔ core types, option names, attitude checks, the sample loop |
@@ -46,10 +46,10 @@ mod _accalign {
     use crate::error::ChannelError;
     #[pymodule_export]
     use crate::functions::{
-        allocate, d_terms, eotvos, gamma, gamma_great_circle, gamma_second_order, gravity_vector,
-        max_tilt, ned_to_paper, normal_gravity, orientation_function, paper_to_ned, radii,
-        sensitivities, sigma_triad, specific_force, theta, tilt, two_position, two_position_sigma,
-        worst_case_sensitivities,
+        allocate, d_terms, ecef_to_geodetic, eotvos, gamma, gamma_great_circle, gamma_second_order,
+        geodetic_to_ecef, gravity_vector, max_tilt, ned_to_paper, normal_gravity,
+        orientation_function, paper_to_ned, radii, sensitivities, sigma_triad, specific_force,
+        theta, tilt, two_position, two_position_sigma, worst_case_sensitivities,
     };
     #[pymodule_export]
     use crate::io::{replay, simulate};

@@ -42,7 +42,17 @@ from ._budget import (
 )
 from ._calibration import AxisModel, TwoPositionSigma, two_position, two_position_sigma
 from ._compensate import COMPENSATED_FIELDS, Compensator
-from ._gravity import ELLIPSOIDS, GRAVITY_MODELS, Radii, gravity_vector, normal_gravity, radii
+from ._gravity import (
+    ELLIPSOIDS,
+    GRAVITY_MODELS,
+    Geodetic,
+    Radii,
+    ecef_to_geodetic,
+    geodetic_to_ecef,
+    gravity_vector,
+    normal_gravity,
+    radii,
+)
 from ._motion import (
     D_MODELS,
     EOTVOS_MODELS,
@@ -87,6 +97,9 @@ __all__ = [
     "GRAVITY_MODELS",
     "Radii",
     "radii",
+    "Geodetic",
+    "geodetic_to_ecef",
+    "ecef_to_geodetic",
     "normal_gravity",
     "gravity_vector",
     # motion

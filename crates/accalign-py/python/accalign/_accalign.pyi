@@ -29,10 +29,12 @@ __all__ = [
     "Compensator",
     "allocate",
     "d_terms",
+    "ecef_to_geodetic",
     "eotvos",
     "gamma",
     "gamma_great_circle",
     "gamma_second_order",
+    "geodetic_to_ecef",
     "gravity_vector",
     "max_tilt",
     "ned_to_paper",
@@ -73,6 +75,12 @@ def gravity_vector(columns: _Cols, model: str, ellipsoid: str) -> _F64:
 
 def radii(columns: _Cols, ellipsoid: str) -> _F64:
     """Column ``lat`` (rad) → ``M``, ``N`` (m)."""
+
+def geodetic_to_ecef(columns: _Cols, ellipsoid: str) -> _F64:
+    """Columns ``lat``, ``lon`` (rad), ``h`` (m) → ``x, y, z`` (m, ECEF)."""
+
+def ecef_to_geodetic(columns: _Cols, ellipsoid: str) -> _F64:
+    """Column ``r_ecef`` (3, m) → ``lat``, ``lon`` (rad), ``h`` (m)."""
 
 def paper_to_ned(columns: _Cols) -> _F64:
     """Columns ``V`` (m/s), ``k`` (rad), ``hdot`` (m/s), ``Vdot`` (m/s²), ``kdot`` (rad/s),

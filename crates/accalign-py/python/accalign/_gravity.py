@@ -8,7 +8,17 @@ from typing import Any, NamedTuple
 from . import _accalign as _native
 from ._args import pack
 
-__all__ = ["ELLIPSOIDS", "GRAVITY_MODELS", "Radii", "radii", "normal_gravity", "gravity_vector"]
+__all__ = [
+    "ELLIPSOIDS",
+    "GRAVITY_MODELS",
+    "Radii",
+    "radii",
+    "Geodetic",
+    "geodetic_to_ecef",
+    "ecef_to_geodetic",
+    "normal_gravity",
+    "gravity_vector",
+]
 
 #: Reference ellipsoids every ``ellipsoid=`` argument accepts (conventions §2). Default WGS84.
 ELLIPSOIDS = ("WGS84", "GRS80")
@@ -48,6 +58,59 @@ def radii(lat: Any, *, ellipsoid: str = "WGS84") -> Radii:
     p = pack(("lat", lat, ()))
     out = _native.radii(p.columns, ellipsoid)
     return Radii(p.scalar(out, 0), p.scalar(out, 1))
+
+
+class Geodetic(NamedTuple):
+    """Geodetic coordinates of a point (theory §0, §5.3)."""
+
+    lat: Any
+    """Geodetic latitude φ (rad), in [−π/2, π/2]."""
+    lon: Any
+    """Longitude λ (rad), east positive, in (−π, π]."""
+    h: Any
+    """Height above the ellipsoid along its normal (m)."""
+
+
+def geodetic_to_ecef(lat: Any, lon: Any, h: Any = 0.0, *, ellipsoid: str = "WGS84") -> Any:
+    """ECEF position ``r_e = ((N+h) cos φ cos λ, (N+h) cos φ sin λ, (N(1−e²)+h) sin φ)`` (m)
+    of geodetic coordinates (theory §0, §5.3).
+
+    Parameters
+    ----------
+    lat, lon : float or array_like, shape (...)
+        Geodetic latitude φ and longitude λ (rad).
+    h : float or array_like, shape (...)
+        Height above the ellipsoid (m).
+    ellipsoid : {"WGS84", "GRS80"}
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+        ``(x, y, z)`` (m), Earth-centred Earth-fixed, z along the polar axis.
+    """
+    p = pack(("lat", lat, ()), ("lon", lon, ()), ("h", h, ()))
+    return p.vector(_native.geodetic_to_ecef(p.columns, ellipsoid))
+
+
+def ecef_to_geodetic(r_ecef: Any, *, ellipsoid: str = "WGS84") -> Geodetic:
+    """Geodetic coordinates of an ECEF position, the inverse of :func:`geodetic_to_ecef`
+    (theory §0, §5.3): Bowring's iteration, to 1 ulp of φ and ≈ 1e-8 m of h from 10 km below
+    the ellipsoid to 4·10⁷ m above it. On the polar axis λ = 0.
+
+    Parameters
+    ----------
+    r_ecef : array_like, shape (3,) or (..., 3)
+        ECEF position (m).
+    ellipsoid : {"WGS84", "GRS80"}
+
+    Returns
+    -------
+    Geodetic
+        ``(lat, lon, h)`` (rad, rad, m), each of the sample shape (floats for one position).
+    """
+    p = pack(("r_ecef", r_ecef, (3,)))
+    out = _native.ecef_to_geodetic(p.columns, ellipsoid)
+    return Geodetic(p.scalar(out, 0), p.scalar(out, 1), p.scalar(out, 2))
 
 
 def normal_gravity(
