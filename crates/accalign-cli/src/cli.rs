@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use accalign_core::names::Named;
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use crate::input::RoleOverrides;
@@ -67,6 +69,23 @@ sensor_msgs/msg/NavSatFix, accalign.NavState or foxglove.LocationFix; velocity \
 geometry_msgs/msg/TwistStamped, nav_msgs/msg/Odometry or accalign.NavState; attitude \
 geometry_msgs/msg/QuaternionStamped, PoseStamped, Odometry, another IMU's orientation or \
 accalign.NavState. Name a topic with the --*-topic flags when a log has several candidates.";
+
+/// A parser of a [`Named`] choice for clap: the names in kebab-case (snake_case accepted as
+/// an alias), each listed with its `help` in `--help`.
+pub fn named<T: Named + Send + Sync + Clone>(
+    help: fn(T) -> &'static str,
+) -> impl TypedValueParser<Value = T> {
+    let values = T::ALL.iter().map(|&c| {
+        let kebab = c.name().replace('_', "-");
+        let value = PossibleValue::new(kebab.clone()).help(help(c));
+        if kebab == c.name() {
+            value
+        } else {
+            value.alias(c.name())
+        }
+    });
+    PossibleValuesParser::new(values).try_map(|s| T::from_name(&s))
+}
 
 /// Output format of a report.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
@@ -153,11 +172,7 @@ pub fn parse_position(s: &str) -> Result<GeoPosition, String> {
         num(lon, "longitude")?,
         num(h, "height")?,
     );
-    if !(-180.0..=360.0).contains(&lon) {
-        return Err(format!("longitude {lon}° is outside [-180, 360]"));
-    }
-    GeoPosition::from_degrees(lat, lon, h)
-        .map_err(|_| format!("latitude {lat}° must be in [-90, 90] and all values finite"))
+    crate::replay::fixed_position(lat, lon, h)
 }
 
 /// Parses a positive, finite number of seconds.

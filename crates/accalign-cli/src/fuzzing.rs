@@ -13,7 +13,6 @@ use std::path::Path;
 use mcap::records::MessageHeader;
 
 use crate::calibration::file::AppliedModel;
-use crate::commands::simulate::parse_scenario;
 use crate::error::{Error, Result};
 use crate::msg::DecodeError;
 use crate::msg::json::{JsonImu, JsonMessage, JsonTime, LocationFix, NavState, Ned3};
@@ -26,6 +25,7 @@ use crate::readers::csv::{CsvOptions, CsvReader};
 use crate::readers::psins::PsinsReader;
 use crate::replay::summary::Summary;
 use crate::replay::{Discard, ReplayOptions, replay};
+use crate::simulate::Source;
 use crate::simulate::trajectory::Trajectory;
 
 /// A fuzz target: which entry point the bytes go to.
@@ -158,8 +158,8 @@ pub fn calibration_file(data: &[u8]) -> Result<AppliedModel> {
 /// Reads `data` as a scenario file of `accalign simulate` and plans its trajectory.
 pub fn scenario(data: &[u8]) -> Result<()> {
     let name = "fuzz.toml";
-    let scenario = parse_scenario(Path::new(name), utf8(data, name)?)?;
-    Trajectory::new(&scenario)
+    let source = Source::from_text(utf8(data, name)?.to_owned(), "fuzz", Path::new(name))?;
+    Trajectory::new(&source.scenario)
         .map(drop)
         .map_err(|e| Error::data(format!("{name}: {}", e.0)))
 }

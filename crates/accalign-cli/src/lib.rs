@@ -16,6 +16,7 @@
 //! | [`cli`] | clap argument structs |
 //! | [`commands`] | one module per subcommand |
 //! | [`progress`] | progress bar on stderr |
+//! | [`output`] | atomic files, output MCAP channels and copies, the MCAP writer thread |
 //! | [`replay`] | the replay engine: navigation at IMU stamps, compensation, estimation, output |
 //! | [`interrupt`] | Ctrl-C handling (exit 130, no partial output) |
 //! | [`simulate`] | scenario files, trajectory on WGS-84, sensor models, simulated MCAP + truth JSON |
@@ -36,6 +37,7 @@ pub mod gravity_check;
 pub mod input;
 pub mod interrupt;
 pub mod msg;
+pub mod output;
 pub mod progress;
 pub mod readers;
 pub mod replay;

@@ -6,6 +6,13 @@ use crate::earth::Ellipsoid;
 use crate::frames::{Ned, Vector};
 use crate::math::{abs, atan2, cos, sin, sqrt};
 
+/// One milligal in m/s² (1 mGal = 1e-5 m/s²), the unit of gravimetry (conventions §2).
+pub const MGAL_MPS2: f64 = 1e-5;
+
+/// Standard gravity g0 = 9.80665 m/s² (CGPM 1901), the unit `g` of accelerometer
+/// specifications (1 mg = 9.80665e-3 m/s²; conventions §2).
+pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
 /// Deflection of the vertical (rad): the astronomic up is tilted toward north by `zeta_rad`
 /// and toward east by `eta_rad` (theory §0, conventions §1). Default: none.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -275,6 +282,16 @@ pub enum GravityModel {
     /// `g0 + D_h,lin`: [`somigliana_mps2`] + [`height_term_linear_mps2`] (theory §6.2, eq. (9)).
     PaperEq9Linear,
 }
+
+crate::named!(
+    GravityModel,
+    "gravity model",
+    [
+        (ClosedForm, "closed_form"),
+        (PaperEq8, "paper_eq8"),
+        (PaperEq9Linear, "paper_eq9"),
+    ]
+);
 
 impl GravityModel {
     /// Normal gravity magnitude (m/s²) at `(lat_rad, h_m)` under this model.

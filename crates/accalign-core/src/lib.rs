@@ -18,6 +18,7 @@
 //! | [`vertical`] | apparent-vertical angle θ, Γ | §3, §7 |
 //! | [`alignment`] | bias, misalignment, scale estimation from compensated readings | §9, conventions §3, §5 |
 //! | [`compensate`] | streaming compensator | §9, conventions §1 |
+//! | [`names`] | the names of the model choices (`Named`, `FromStr`) | conventions §7 |
 //!
 //! Everything is SI (m, s, rad, m/s, m/s²) and `no_std` without allocation; the
 //! clarabel-based solvers ([`solve`]) need the `std` feature.
@@ -37,6 +38,7 @@ pub mod frames;
 pub mod gravity;
 pub mod math;
 pub mod motion;
+pub mod names;
 pub mod sensitivity;
 pub mod sensor;
 #[cfg(feature = "std")]

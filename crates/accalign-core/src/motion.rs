@@ -555,6 +555,17 @@ pub enum DModel {
     PaperGeocentric,
 }
 
+crate::named!(
+    DModel,
+    "D model",
+    [
+        (Exact, "exact"),
+        (Harlan, "harlan"),
+        (PaperSpherical, "paper_spherical"),
+        (PaperGeocentric, "paper_geocentric"),
+    ]
+);
+
 impl DModel {
     /// The vertical (up) term D (m/s²) of this model (theory §5.7, §6.3); defined for every
     /// model.

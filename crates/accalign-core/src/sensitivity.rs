@@ -106,6 +106,50 @@ pub enum HeightTerm {
     Eq8,
 }
 
+crate::named!(
+    HeightTerm,
+    "height term",
+    [(Eq8, "eq8"), (Linear, "linear")]
+);
+
+/// One navigation parameter of theory §8, in the order of [`PerParameter`]'s fields (and of
+/// [`PerParameter::to_array`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Parameter {
+    /// Ground speed V (m/s).
+    V,
+    /// Course k (rad).
+    K,
+    /// Geodetic latitude φ (rad).
+    Phi,
+    /// Height h (m).
+    H,
+    /// Vertical speed ḣ (m/s).
+    Hdot,
+    /// Vertical acceleration ḧ (m/s²).
+    Hddot,
+    /// Along-track acceleration V̇ (m/s²).
+    Vdot,
+    /// Turn rate k̇ (rad/s).
+    Kdot,
+}
+
+crate::named!(
+    Parameter,
+    "parameter",
+    [
+        (V, "V"),
+        (K, "k"),
+        (Phi, "phi"),
+        (H, "h"),
+        (Hdot, "hdot"),
+        (Hddot, "hddot"),
+        (Vdot, "Vdot"),
+        (Kdot, "kdot"),
+    ]
+);
+
 /// The geometry at the point: sines, radii at height and their φ-derivatives.
 struct Local {
     sin_phi: f64,

@@ -12,6 +12,7 @@
 use accalign_core::compensate::Compensator;
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
 use accalign_core::motion::NavState;
+use accalign_core::names::Named;
 use accalign_core::{Ellipsoid, GRS80, WGS84};
 use core::ops::Range;
 use nalgebra::Matrix3;
@@ -38,6 +39,18 @@ pub fn choice<T: Copy>(arg: &str, value: &str, options: &[(&str, T)]) -> Result<
                 format_args!("must be one of {}, got '{value}'", names.join(", ")),
             )
         })
+}
+
+/// The choice named `value` (any case; the names are the core's, [`Named`]), else an error
+/// naming `arg` and listing the names.
+pub fn named<T: Named>(arg: &str, value: &str) -> Result<T, CoreError> {
+    let options: Vec<(&str, T)> = T::ALL.iter().map(|&c| (c.name(), c)).collect();
+    choice(arg, value, &options)
+}
+
+/// The names of every choice of `T`, for the module's constants.
+pub fn names<T: Named>() -> Vec<&'static str> {
+    T::ALL.iter().map(|c| c.name()).collect()
 }
 
 /// The reference ellipsoid named `value`: `"WGS84"` or `"GRS80"` (conventions §2).

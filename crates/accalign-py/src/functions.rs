@@ -22,8 +22,8 @@ use accalign_core::motion::{
     eotvos_harlan_mps2,
 };
 use accalign_core::sensitivity::{
-    HeightTerm, PARAMETER_COUNT, PerParameter, Sensitivities, d_motion_exact, d_paper_spherical,
-    d_total, d1_exact, d2_exact, height_term as core_height_term,
+    HeightTerm, PerParameter, Sensitivities, d_motion_exact, d_paper_spherical, d_total, d1_exact,
+    d2_exact, height_term as core_height_term,
 };
 use accalign_core::vertical::{
     VerticalError, apparent_vertical_angle_rad, apparent_vertical_angle_small_over_g_rad,
@@ -33,41 +33,19 @@ use accalign_core::vertical::{
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::convert::{Columns, choice, ellipsoid_named, map_rows, nav_state, vec3};
+use crate::convert::{Columns, choice, ellipsoid_named, map_rows, named, nav_state, vec3};
 use crate::error::CoreError;
-
-/// Names of the navigation parameters of theory §8, in the core's order.
-pub const PARAMETERS: [&str; PARAMETER_COUNT] =
-    ["V", "k", "phi", "h", "hdot", "hddot", "Vdot", "kdot"];
 
 type Out<'py> = PyResult<Bound<'py, PyArray2<f64>>>;
 
-/// `model` of normal gravity: `"closed_form"`, `"paper_eq8"`, `"paper_eq9"`.
+/// `model` of normal gravity, by the core's names ([`GravityModel`]'s [`Named`]).
 pub fn parse_gravity_model(arg: &str, value: &str) -> Result<GravityModel, CoreError> {
-    choice(
-        arg,
-        value,
-        &[
-            ("closed_form", GravityModel::ClosedForm),
-            ("paper_eq8", GravityModel::PaperEq8),
-            ("paper_eq9", GravityModel::PaperEq9Linear),
-        ],
-    )
+    named(arg, value)
 }
 
-/// `model` of the motion term: `"exact"`, `"harlan"`, `"paper_spherical"`,
-/// `"paper_geocentric"`.
+/// `model` of the motion term, by the core's names ([`DModel`]'s [`Named`]).
 pub fn parse_d_model(arg: &str, value: &str) -> Result<DModel, CoreError> {
-    choice(
-        arg,
-        value,
-        &[
-            ("exact", DModel::Exact),
-            ("harlan", DModel::Harlan),
-            ("paper_spherical", DModel::PaperSpherical),
-            ("paper_geocentric", DModel::PaperGeocentric),
-        ],
-    )
+    named(arg, value)
 }
 
 /// `D^n` under `model` as the compensator forms it: for Harlan, which has a vertical channel
@@ -292,11 +270,7 @@ fn parse_term(value: &str) -> Result<Term, CoreError> {
 }
 
 fn parse_height_term(value: &str) -> Result<HeightTerm, CoreError> {
-    choice(
-        "height_term",
-        value,
-        &[("eq8", HeightTerm::Eq8), ("linear", HeightTerm::Linear)],
-    )
+    named("height_term", value)
 }
 
 fn sensitivities_of(
@@ -318,7 +292,7 @@ fn sensitivities_of(
 }
 
 /// Sensitivities ∂D/∂p (units per parameter, theory §8). Columns: `lat`, `h`, `V`, `k`,
-/// `hdot`, `Vdot`, `kdot`, `hddot` → one column per parameter of [`PARAMETERS`].
+/// `hdot`, `Vdot`, `kdot`, `hddot` → one column per parameter of [`accalign_core::sensitivity::Parameter`].
 #[pyfunction]
 pub fn sensitivities<'py>(
     py: Python<'py>,

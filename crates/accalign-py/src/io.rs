@@ -1,40 +1,34 @@
 //! `replay` and `simulate`: the command-line tool's replay engine and simulator (crate
 //! `accalign-cli`) run from Python, returning NumPy arrays (conventions §5, §7).
 //!
-//! Both build the CLI's own argument structs ([`ReplayArgs`], [`SimulateArgs`]) and call the
-//! functions `accalign replay` and `accalign simulate` call, so the options, the checks, the
-//! output files (byte for byte) and the summaries are those of the CLI. The work runs on a worker
+//! Both build the library's options ([`ReplayOptions`], [`Source`] and
+//! [`Files`]) directly from keyword arguments and call the functions `accalign
+//! replay` and `accalign simulate` call ([`run_to_file`], [`run_simulation`]), so the checks,
+//! the output files (byte for byte) and the summaries are those of the CLI. The work runs on a worker
 //! thread while the calling thread waits without the GIL and polls Python's signal handlers: a
 //! Ctrl-C stops the run the way it stops the CLI (no output file is left) and raises
 //! `KeyboardInterrupt`. The tool's interrupt flag is process-wide: a Ctrl-C stops every run in
 //! progress, in any Python thread.
 
-use std::fs;
-use std::io::{self, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::Duration;
 
-use accalign_cli::cli::{Format, InputArgs, parse_position, parse_positive_seconds};
-use accalign_cli::commands::Context;
-use accalign_cli::commands::replay::{
-    DModelArg, GravityArg, PlatformArg, ReplayArgs, parse_mounting, write_replay_file,
-};
-use accalign_cli::commands::simulate::{SimulateArgs, parse_scenario, write_simulation};
-use accalign_cli::progress::Progress;
+use accalign_cli::input::RoleOverrides;
 use accalign_cli::replay::arrays::ArraySink;
-use accalign_cli::simulate::scenario::Scenario;
+use accalign_cli::replay::{
+    NavOptions, ReplayOptions, fixed_position, mounting_from_degrees, run_to_file, seconds_ns,
+};
 use accalign_cli::simulate::sensor::{GnssReading, ImuReading};
-use accalign_cli::simulate::trajectory::{Trajectory, TruthSample};
-use accalign_cli::simulate::writer::Format as LogFormat;
-use accalign_cli::simulate::{Observer, RunNames, simulate_observed};
+use accalign_cli::simulate::trajectory::TruthSample;
+use accalign_cli::simulate::{Files, Observer, Source, default_truth_path, run as run_simulation};
 use accalign_cli::{Error, interrupt};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::choice;
+use crate::convert::named;
 use crate::error::{CoreError, cli_error};
 
 /// How often the waiting thread runs Python's signal handlers.
@@ -111,11 +105,6 @@ fn positive(arg: &str, v: f64) -> PyResult<f64> {
     }
 }
 
-/// Seconds checked by the CLI's own parser (`f64` prints and parses back exactly).
-fn seconds(arg: &str, v: f64) -> PyResult<f64> {
-    parse_positive_seconds(&v.to_string()).map_err(|e| invalid(arg, e))
-}
-
 fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_vec(py, v)
 }
@@ -161,16 +150,18 @@ fn replay_arrays<'py>(py: Python<'py>, sink: ArraySink) -> PyResult<Bound<'py, P
     Ok(d)
 }
 
-/// Replays the MCAP log `path` as `accalign replay` does (the arguments are its flags; the
-/// Python layer documents them) and returns the arrays of the
+/// Replays the MCAP log `path` as `accalign replay` does, with the options of
+/// [`ReplayOptions`] given by keyword (the Python layer documents them; `position` and
+/// `mounting_deg` in degrees as on the command line), and returns the arrays of the
 /// [`accalign_cli::replay::arrays::ArraySink`] with the summary as JSON text. With `output`,
 /// the output MCAP is written as the CLI writes it; without, only the role channels are read
 /// (nothing is copied, so `counts.channels` lists those).
 #[pyfunction]
 #[pyo3(signature = (
-    path, output, force, copy_input, position, imu_topic, fix_topic, velocity_topic,
-    attitude_topic, platform, window_s, gap_limit_s, max_bias, max_misalignment_deg,
-    scale_factors, mounting_deg, alignment_period_s, gravity_model, d_model
+    path, *, output=None, force=false, copy_input=true, position=None, imu_topic=None,
+    fix_topic=None, velocity_topic=None, attitude_topic=None, platform="ned", window_s=2.0,
+    gap_limit_s=1.0, max_bias=0.5, max_misalignment_deg=5.0, scale_factors=false,
+    mounting_deg=None, alignment_period_s=1.0, gravity_model="closed_form", d_model="exact"
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn replay<'py>(
@@ -195,72 +186,40 @@ pub fn replay<'py>(
     gravity_model: &str,
     d_model: &str,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
-    let position = position
-        .map(|(lat, lon, h)| parse_position(&format!("{lat},{lon},{h}")))
+    let mut opts = ReplayOptions::new(path);
+    opts.overrides = RoleOverrides {
+        imu_topic,
+        fix_topic,
+        velocity_topic,
+        attitude_topic,
+    };
+    opts.position = position
+        .map(|(lat, lon, h)| fixed_position(lat, lon, h))
         .transpose()
         .map_err(|e| invalid("position", e))?;
-    let mounting = mounting_deg
-        .map(|(r, p, y)| parse_mounting(&format!("{r},{p},{y}")))
-        .transpose()
-        .map_err(|e| invalid("mounting_deg", e))?;
-    let platform = choice(
-        "platform",
-        platform,
-        &[("ned", PlatformArg::Ned), ("track", PlatformArg::Track)],
-    )?;
-    let gravity = choice(
-        "gravity_model",
-        gravity_model,
-        &[
-            ("closed_form", GravityArg::ClosedForm),
-            ("paper_eq8", GravityArg::PaperEq8),
-            ("paper_eq9", GravityArg::PaperEq9),
-        ],
-    )?;
-    let d_model = choice(
-        "d_model",
-        d_model,
-        &[
-            ("exact", DModelArg::Exact),
-            ("harlan", DModelArg::Harlan),
-            ("paper_spherical", DModelArg::PaperSpherical),
-            ("paper_geocentric", DModelArg::PaperGeocentric),
-        ],
-    )?;
-    let args = ReplayArgs {
-        log: path,
-        output,
-        force,
-        no_copy_input: !copy_input,
-        summary: None,
-        format: Format::Json,
-        input: InputArgs {
-            imu_topic,
-            fix_topic,
-            velocity_topic,
-            attitude_topic,
-        },
-        position,
-        mounting,
-        platform,
-        window: seconds("window_s", window_s)?,
-        gap_limit: seconds("gap_limit_s", gap_limit_s)?,
-        max_bias: positive("max_bias", max_bias)?,
-        max_misalignment: positive("max_misalignment_deg", max_misalignment_deg)?,
-        scale_factors,
-        gravity,
-        d_model,
-        alignment_period: seconds("alignment_period_s", alignment_period_s)?,
-    };
-    let mut opts = args.options(&Context { progress: false });
-    let target = args.output.clone();
-    if target.is_none() {
-        opts.copy_input = false;
+    if let Some((r, p, y)) = mounting_deg {
+        opts.mounting = mounting_from_degrees(r, p, y).map_err(|e| invalid("mounting_deg", e))?;
     }
+    opts.platform = named("platform", platform)?;
+    opts.nav = NavOptions {
+        half_window_ns: seconds_ns(positive("window_s", window_s)? / 2.0)
+            .map_err(|e| invalid("window_s", e))?,
+        gap_limit_ns: seconds_ns(gap_limit_s).map_err(|e| invalid("gap_limit_s", e))?,
+    };
+    opts.alignment_period_ns =
+        seconds_ns(alignment_period_s).map_err(|e| invalid("alignment_period_s", e))?;
+    opts.bounds.max_bias_mps2 = positive("max_bias", max_bias)?;
+    opts.bounds.max_misalignment_rad =
+        positive("max_misalignment_deg", max_misalignment_deg)?.to_radians();
+    opts.states.scale_factor = scale_factors;
+    opts.gravity_model = named("gravity_model", gravity_model)?;
+    opts.d_model = named("d_model", d_model)?;
+    opts.progress = false;
+    opts.copy_input = copy_input && output.is_some();
     let (sink, summary) = run_interruptible(py, move || {
         let mut sink = ArraySink::default();
-        let summary = match &target {
-            Some(t) => write_replay_file(&opts, t, args.force, Some(&mut sink))?,
+        let summary = match &output {
+            Some(t) => run_to_file(&opts, t, force, Some(&mut sink))?,
             None => accalign_cli::replay::replay(&opts, &mut sink)?,
         };
         let json = serde_json::to_string(&summary)
@@ -337,50 +296,15 @@ fn sim_arrays<'py>(py: Python<'py>, c: SimColumns) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
-/// A seekable writer that keeps nothing: the MCAP of a simulation run without an output file.
-#[derive(Default)]
-struct Discard {
-    pos: u64,
-    len: u64,
-}
-
-impl Write for Discard {
-    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
-        self.pos += buf.len() as u64;
-        self.len = self.len.max(self.pos);
-        Ok(buf.len())
-    }
-
-    fn flush(&mut self) -> io::Result<()> {
-        Ok(())
-    }
-}
-
-impl Seek for Discard {
-    fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
-        let target = match to {
-            SeekFrom::Start(p) => Some(p),
-            SeekFrom::End(d) => self.len.checked_add_signed(d),
-            SeekFrom::Current(d) => self.pos.checked_add_signed(d),
-        };
-        self.pos = target
-            .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "seek before the start"))?;
-        Ok(self.pos)
-    }
-}
-
-fn file_name(p: &Path) -> String {
-    p.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default()
-}
-
 /// Simulates a scenario as `accalign simulate` does: from the file `scenario_path`, or from
 /// the TOML `scenario_text` (named [`SCENARIO_STRING`]); `seed` overrides the scenario's.
 /// Returns the arrays of every sample and the truth report as JSON text. With `output`, the
 /// MCAP and the truth JSON (`truth`, default beside it) are written as the CLI writes them.
 #[pyfunction]
-#[pyo3(signature = (scenario_path, scenario_text, output, truth, seed, format, force))]
+#[pyo3(signature = (
+    *, scenario_path=None, scenario_text=None, output=None, truth=None, seed=None,
+    format="ros2", force=false
+))]
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
@@ -392,23 +316,11 @@ pub fn simulate<'py>(
     format: &str,
     force: bool,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
-    let format = choice(
-        "format",
-        format,
-        &[("ros2", LogFormat::Ros2), ("json", LogFormat::Json)],
-    )?;
+    let format = named("format", format)?;
     let (columns, report) = run_interruptible(py, move || {
-        let (label, text, mut scenario) = match (scenario_path, scenario_text) {
-            (Some(path), None) => {
-                let text = fs::read_to_string(&path).map_err(|e| Error::input_io(&path, &e))?;
-                let scenario = parse_scenario(&path, &text)?;
-                (path, text, scenario)
-            }
-            (None, Some(text)) => {
-                let scenario = Scenario::from_toml(&text, "scenario")
-                    .map_err(|e| Error::data(format!("{SCENARIO_STRING}: {}", e.0)))?;
-                (PathBuf::from(SCENARIO_STRING), text, scenario)
-            }
+        let mut source = match (scenario_path, scenario_text) {
+            (Some(path), None) => Source::from_file(&path)?,
+            (None, Some(text)) => Source::from_text(text, "scenario", Path::new(SCENARIO_STRING))?,
             _ => {
                 return Err(Error::usage(
                     "give exactly one of scenario_path and scenario_text",
@@ -416,69 +328,18 @@ pub fn simulate<'py>(
             }
         };
         if let Some(seed) = seed {
-            scenario.seed = seed;
+            source.scenario.seed = seed;
         }
+        let files = output.map(|log| Files {
+            truth: truth.unwrap_or_else(|| default_truth_path(&log)),
+            log,
+            force,
+        });
         let mut columns = SimColumns::default();
-        let report = match output {
-            Some(output) => {
-                let args = SimulateArgs {
-                    scenario: label,
-                    output,
-                    truth,
-                    format,
-                    seed,
-                    force,
-                };
-                let ctx = Context { progress: false };
-                write_simulation(&ctx, &args, &text, &scenario, &mut columns)?.0
-            }
-            None => {
-                // As write_simulation, without files.
-                let in_scenario = |e: &str| Error::data(format!("{}: {e}", label.display()));
-                let trajectory = Trajectory::new(&scenario).map_err(|e| in_scenario(&e.0))?;
-                let names = RunNames {
-                    scenario_file: &file_name(&label),
-                    scenario_text: &text,
-                    mcap_file: "",
-                    truth_file: "",
-                };
-                let progress = Progress::new(false, None, "simulate");
-                let run = simulate_observed(
-                    &scenario,
-                    &trajectory,
-                    format,
-                    &names,
-                    Discard::default(),
-                    &progress,
-                    &mut columns,
-                );
-                run.map_err(|e| match e.exit_code() {
-                    65 => in_scenario(e.message()),
-                    _ => e,
-                })?
-                .1
-            }
-        };
+        let report = run_simulation(&source, format, files.as_ref(), false, &mut columns)?;
         let json = serde_json::to_string(&report)
             .map_err(|e| Error::internal(format!("serialising the truth report: {e}")))?;
         Ok((columns, json))
     })?;
     Ok((sim_arrays(py, columns)?, report))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn discard_tracks_position_and_length_like_a_file() {
-        let mut d = Discard::default();
-        d.write_all(&[0; 10]).unwrap();
-        assert_eq!(d.seek(SeekFrom::Start(4)).unwrap(), 4);
-        d.write_all(&[0; 2]).unwrap();
-        assert_eq!(d.stream_position().unwrap(), 6);
-        assert_eq!(d.seek(SeekFrom::End(0)).unwrap(), 10);
-        assert_eq!(d.seek(SeekFrom::Current(-3)).unwrap(), 7);
-        assert!(d.seek(SeekFrom::Current(-8)).is_err());
-    }
 }

@@ -53,13 +53,25 @@ mod _accalign {
     };
     #[pymodule_export]
     use crate::io::{replay, simulate};
+    use accalign_cli::replay::Platform;
+    use accalign_cli::simulate::writer::Format as LogFormat;
+    use accalign_core::gravity::GravityModel;
+    use accalign_core::motion::DModel;
+    use accalign_core::sensitivity::{HeightTerm, Parameter};
 
     use super::*;
+    use crate::convert::names;
 
     #[pymodule_init]
     fn init(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-        m.add("PARAMETERS", crate::functions::PARAMETERS)?;
+        // The names of every choice, from the core (conventions §7).
+        m.add("PARAMETERS", names::<Parameter>())?;
+        m.add("GRAVITY_MODELS", names::<GravityModel>())?;
+        m.add("D_MODELS", names::<DModel>())?;
+        m.add("HEIGHT_TERMS", names::<HeightTerm>())?;
+        m.add("PLATFORMS", names::<Platform>())?;
+        m.add("LOG_FORMATS", names::<LogFormat>())?;
         m.add(
             "COMPENSATED_FIELDS",
             crate::compensate::COMPENSATED_FIELDS.to_vec(),

@@ -53,7 +53,14 @@ def test_stub_signatures_match_the_native_functions():
     for node in tree.body:
         if isinstance(node, ast.FunctionDef):
             sig = inspect.signature(getattr(_accalign, node.name))
-            assert [a.arg for a in node.args.args] == list(sig.parameters), node.name
+            a = node.args
+            stub = [(p.arg, "positional") for p in a.posonlyargs + a.args]
+            stub += [(p.arg, "keyword") for p in a.kwonlyargs]
+            real = [
+                (name, "keyword" if p.kind is p.KEYWORD_ONLY else "positional")
+                for name, p in sig.parameters.items()
+            ]
+            assert stub == real, node.name
 
 
 def test_typing_marker_and_stub_ship_in_the_package():

@@ -4,17 +4,17 @@
 //!
 //! Exit codes (conventions §6): 65 malformed calibration file (not JSON, wrong schema or axes,
 //! non-finite values, singular I + E) or malformed MCAP; 66 unreadable input; 3 no or several
-//! IMU channels (name one with `--imu-topic`); 73 output exists (without `--force`), equals the
-//! input, or cannot be written; 130 interrupted (no output left).
+//! IMU channels (name one with `--imu-topic`); 2 output equals the input; 73 output exists
+//! (without `--force`) or cannot be written; 130 interrupted (no output left).
 
-use std::collections::{BTreeMap, HashMap};
-use std::io::{BufWriter, Seek, Write};
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use accalign_core::frames::{Body, Vector};
 use accalign_core::sensor::TriadCorrection;
 use clap::Args;
-use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions};
 use serde::Serialize;
 
@@ -22,12 +22,15 @@ use super::Context;
 use crate::calibration::file::{AppliedModel, MODEL_TEXT};
 use crate::cli::Format;
 use crate::error::{Error, Result, write_stdout};
-use crate::input::{Input, InputOptions, LogInfo, LogMessage, RoleOverrides, Roles, Scope};
+use crate::input::{Input, InputOptions, LogInfo, RoleOverrides, Roles, Scope};
 use crate::msg::MessageKind;
 use crate::msg::json::{Axes, JsonImu, JsonMessage};
 use crate::msg::ros::{Imu, RosMessage, Vector3};
+use crate::output::channels::metadata;
+use crate::output::{
+    AtomicOutput, ChannelCopies, McapOutput, Sequence, Target, refuse_input, write_error,
+};
 use crate::progress::Progress;
-use crate::simulate::writer::AtomicOutput;
 
 /// Long help of `accalign apply`.
 pub const APPLY_ABOUT: &str = "\
@@ -38,8 +41,8 @@ FLU for ROS). Angular velocity, orientation, covariances and stamps are kept. Ev
 channel is copied unchanged, with its schema, log and publish times; IMU messages that cannot \
 be decoded as a sample (non-finite values) are copied uncorrected and counted. The output \
 (zstd chunks, with summary and index, a metadata record 'accalign.apply') is written to a \
-temporary file and renamed on success; the input is never modified; an existing output is kept \
-unless --force.";
+temporary file and renamed on success; the input is never modified (an output path naming the \
+input is refused); an existing output is kept unless --force.";
 
 /// Arguments of `accalign apply`.
 #[derive(Args, Debug)]
@@ -91,13 +94,10 @@ pub fn run(ctx: &Context, args: &ApplyArgs) -> Result<()> {
         ..RoleOverrides::default()
     };
     let roles = Roles::detect(input.info(), &overrides)?;
-    refuse_same_file(&args.input, &args.output)?;
+    refuse_input(&args.output, &args.input)?;
     let out = AtomicOutput::create(&args.output, args.force)?;
-    let mut copier = Copier::new(
-        BufWriter::with_capacity(1 << 20, out.file()),
-        input.info(),
-        &args.calibration,
-    )?;
+    let mut mcap = start_file(out.writer()?, input.info(), &args.calibration)?;
+    mcap.copy_channels(ChannelCopies::of(input.info()))?;
     let mut summary = ApplySummary {
         output: args.output.display().to_string(),
         imu_topic: roles.imu.topic.clone(),
@@ -120,7 +120,12 @@ pub fn run(ctx: &Context, args: &ApplyArgs) -> Result<()> {
         summary.imu_corrected += u64::from(corrected.is_some());
         summary.imu_uncorrected +=
             u64::from(corrected.is_none() && msg.channel_id == roles.imu.channel_id);
-        copier.put(msg, corrected.as_deref().unwrap_or(&msg.data))?;
+        mcap.put(
+            Target::Input(msg.channel_id),
+            Sequence::Given(msg.sequence),
+            (msg.log_time_ns, msg.publish_time_ns),
+            corrected.as_deref().unwrap_or(&msg.data),
+        )?;
         summary.messages += 1;
         progress.update(stream.position());
         if summary.messages.is_multiple_of(4096) {
@@ -128,23 +133,9 @@ pub fn run(ctx: &Context, args: &ApplyArgs) -> Result<()> {
         }
     }
     progress.finish();
-    copier.finish()?;
+    mcap.finish()?;
     out.commit(args.force)?;
     print_summary(&summary, args.format)
-}
-
-fn refuse_same_file(input: &Path, output: &Path) -> Result<()> {
-    let same = match (input.canonicalize(), output.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => false,
-    };
-    if same {
-        return Err(Error::cant_create(format!(
-            "{}: the output must differ from the input",
-            output.display()
-        )));
-    }
-    Ok(())
 }
 
 /// The message with its linear acceleration corrected, in the message's own axes.
@@ -174,93 +165,29 @@ fn corrected_data(
     encoded.map_err(|e| Error::internal(format!("encoding the corrected IMU message: {e}")))
 }
 
-/// Copies messages into the output MCAP, adding each input channel (and its schema) on first
-/// use.
-struct Copier<W: Write + Seek> {
-    mcap: mcap::Writer<W>,
-    info: HashMap<u16, std::sync::Arc<mcap::Channel<'static>>>,
-    channels: HashMap<u16, u16>,
-}
-
-fn write_error(e: mcap::McapError) -> Error {
-    Error::cant_create(format!("writing the output MCAP: {e}"))
-}
-
-impl<W: Write + Seek> Copier<W> {
-    fn new(w: W, info: &LogInfo, calibration: &Path) -> Result<Self> {
-        let mut mcap = WriteOptions::new()
-            .compression(Some(Compression::Zstd))
-            .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
-            .create(w)
-            .map_err(write_error)?;
-        let metadata = BTreeMap::from([
-            (
-                "accalign_version".to_owned(),
-                env!("CARGO_PKG_VERSION").to_owned(),
-            ),
-            ("calibration".to_owned(), calibration.display().to_string()),
-            ("input".to_owned(), info.path.display().to_string()),
-            ("model".to_owned(), MODEL_TEXT.to_owned()),
-        ]);
-        mcap.write_metadata(&Metadata {
-            name: "accalign.apply".to_owned(),
-            metadata,
-        })
+/// Starts the output on `w`: header and the metadata record `accalign.apply`, then the writer
+/// thread; the channels are copied from the input as their messages come.
+fn start_file(
+    w: BufWriter<File>,
+    info: &LogInfo,
+    calibration: &Path,
+) -> Result<McapOutput<BufWriter<File>>> {
+    let mut mcap = WriteOptions::new()
+        .compression(Some(Compression::Zstd))
+        .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
+        .create(w)
         .map_err(write_error)?;
-        Ok(Self {
-            mcap,
-            info: info
-                .channels
-                .iter()
-                .map(|(&id, c)| (id, c.mcap.clone()))
-                .collect(),
-            channels: HashMap::new(),
-        })
-    }
-
-    fn channel(&mut self, input_id: u16) -> Result<u16> {
-        if let Some(&id) = self.channels.get(&input_id) {
-            return Ok(id);
-        }
-        let c = self
-            .info
-            .get(&input_id)
-            .cloned()
-            .ok_or_else(|| Error::internal(format!("message on unknown channel {input_id}")))?;
-        let schema = match &c.schema {
-            Some(s) => self
-                .mcap
-                .add_schema(&s.name, &s.encoding, &s.data)
-                .map_err(write_error)?,
-            None => 0,
-        };
-        let id = self
-            .mcap
-            .add_channel(schema, &c.topic, &c.message_encoding, &c.metadata)
-            .map_err(write_error)?;
-        self.channels.insert(input_id, id);
-        Ok(id)
-    }
-
-    fn put(&mut self, msg: &LogMessage, data: &[u8]) -> Result<()> {
-        let header = MessageHeader {
-            channel_id: self.channel(msg.channel_id)?,
-            sequence: msg.sequence,
-            log_time: msg.log_time_ns,
-            publish_time: msg.publish_time_ns,
-        };
-        self.mcap
-            .write_to_known_channel(&header, data)
-            .map_err(write_error)
-    }
-
-    fn finish(mut self) -> Result<()> {
-        self.mcap.finish().map_err(write_error)?;
-        self.mcap
-            .into_inner()
-            .flush()
-            .map_err(|e| Error::cant_create(format!("writing the output MCAP: {e}")))
-    }
+    let entries = BTreeMap::from([
+        (
+            "accalign_version".to_owned(),
+            env!("CARGO_PKG_VERSION").to_owned(),
+        ),
+        ("calibration".to_owned(), calibration.display().to_string()),
+        ("input".to_owned(), info.path.display().to_string()),
+        ("model".to_owned(), MODEL_TEXT.to_owned()),
+    ]);
+    metadata(&mut mcap, "accalign.apply", entries)?;
+    McapOutput::start(mcap)
 }
 
 fn print_summary(s: &ApplySummary, format: Format) -> Result<()> {

@@ -28,9 +28,9 @@ use crate::cli::{Format, InputArgs, parse_position, parse_positive_seconds};
 use crate::error::{Error, Result, write_stdout};
 use crate::gravity_check::{GravityComparison, normal_gravity_at};
 use crate::msg::sample::GeoPosition;
+use crate::output::AtomicOutput;
 use crate::readers::SensorAxes;
 use crate::readers::csv::CsvOptions;
-use crate::simulate::writer::AtomicOutput;
 use crate::statics::StaticConfig;
 use crate::units::{self, Quantity};
 

@@ -1,24 +1,22 @@
 //! `accalign replay LOG.mcap`: the product's main job (conventions §4–§6).
 
-use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 
 use accalign_core::frames::{Body, Rotation};
 use accalign_core::gravity::GravityModel;
 use accalign_core::motion::DModel;
-use clap::{Args, ValueEnum};
+use clap::Args;
 
 use super::Context;
-use crate::cli::{Format, InputArgs, parse_position, parse_positive_seconds};
+use crate::cli::{Format, InputArgs, named, parse_position, parse_positive_seconds};
 use crate::error::{Error, Result, write_stdout};
-use crate::input::{LogInfo, LogMessage};
 use crate::msg::sample::GeoPosition;
-use crate::replay::nav::TimeNs;
-use crate::replay::output::McapSink;
-use crate::replay::records::AlignmentRecord;
+use crate::output::AtomicOutput;
 use crate::replay::summary::Summary;
-use crate::replay::{NavOptions, Platform, ReplayOptions, SampleOut, Sink, replay};
-use crate::simulate::writer::AtomicOutput;
+use crate::replay::{
+    NavOptions, Platform, ReplayOptions, default_output, mounting_from_degrees, run_to_temporary,
+    seconds_ns,
+};
 
 /// Long help of `accalign replay`.
 pub const REPLAY_ABOUT: &str = "\
@@ -45,40 +43,28 @@ The output (zstd MCAP) holds /accalign/{imu_compensated, motion_accel, d_terms, 
 alignment} and the input channels (unless --no-copy-input). It is written to a temporary file \
 beside the target and renamed on success; the input is never modified.";
 
-/// Gravity model choice on the command line.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum GravityArg {
-    /// Closed-form normal gravity at height (exact for h ≥ 0).
-    #[default]
-    ClosedForm,
-    /// The paper's Somigliana + eq. (8) height term.
-    PaperEq8,
-    /// The paper's Somigliana + linear eq. (9) height term.
-    PaperEq9,
+fn gravity_help(m: GravityModel) -> &'static str {
+    match m {
+        GravityModel::ClosedForm => "Closed-form normal gravity at height (exact for h ≥ 0)",
+        GravityModel::PaperEq8 => "The paper's Somigliana + eq. (8) height term",
+        GravityModel::PaperEq9Linear => "The paper's Somigliana + linear eq. (9) height term",
+    }
 }
 
-/// D model choice on the command line.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum DModelArg {
-    /// Exact on the ellipsoid.
-    #[default]
-    Exact,
-    /// Harlan (1968) eq. 17 vertical term, exact horizontal terms.
-    Harlan,
-    /// The paper's spherical radius r0 + h.
-    PaperSpherical,
-    /// The paper's geocentric formulas.
-    PaperGeocentric,
+fn d_model_help(m: DModel) -> &'static str {
+    match m {
+        DModel::Exact => "Exact on the ellipsoid",
+        DModel::Harlan => "Harlan (1968) eq. 17 vertical term, exact horizontal terms",
+        DModel::PaperSpherical => "The paper's spherical radius r0 + h",
+        DModel::PaperGeocentric => "The paper's geocentric formulas",
+    }
 }
 
-/// Platform choice.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, ValueEnum)]
-pub enum PlatformArg {
-    /// Level, axes north-east-down.
-    #[default]
-    Ned,
-    /// Level, x along the ground track.
-    Track,
+fn platform_help(p: Platform) -> &'static str {
+    match p {
+        Platform::Ned => "Level, axes north-east-down",
+        Platform::Track => "Level, x along the ground track",
+    }
 }
 
 /// Arguments of `accalign replay`.
@@ -112,10 +98,10 @@ pub struct ReplayArgs {
     /// Fixed rotation of the IMU's axes in the body whose attitude the log gives, as
     /// ROLL,PITCH,YAW in degrees (3-2-1 sequence), e.g. 0,0,90 for an IMU turned to the right.
     #[arg(long, value_name = "ROLL,PITCH,YAW", value_parser = parse_mounting, allow_hyphen_values = true)]
-    pub mounting: Option<[f64; 3]>,
+    pub mounting: Option<Rotation<Body, Body>>,
     /// Without an attitude source: level platform aligned with NED, or along the ground track.
-    #[arg(long, value_enum, default_value_t = PlatformArg::Ned)]
-    pub platform: PlatformArg,
+    #[arg(long, default_value = "ned", value_parser = named(platform_help))]
+    pub platform: Platform,
     /// Length of the smoothing differentiator window (seconds).
     #[arg(long, value_name = "SECONDS", default_value_t = 2.0, value_parser = parse_positive_seconds)]
     pub window: f64,
@@ -133,11 +119,11 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub scale_factors: bool,
     /// Normal gravity model.
-    #[arg(long, value_enum, default_value_t = GravityArg::ClosedForm)]
-    pub gravity: GravityArg,
+    #[arg(long, default_value = "closed-form", value_parser = named(gravity_help))]
+    pub gravity: GravityModel,
     /// Model of the motion term D.
-    #[arg(long, value_enum, default_value_t = DModelArg::Exact)]
-    pub d_model: DModelArg,
+    #[arg(long, default_value = "exact", value_parser = named(d_model_help))]
+    pub d_model: DModel,
     /// Period of the running estimate on /accalign/alignment (seconds of log time).
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = parse_positive_seconds)]
     pub alignment_period: f64,
@@ -151,63 +137,43 @@ fn parse_positive(s: &str) -> std::result::Result<f64, String> {
 }
 
 /// Parses `ROLL,PITCH,YAW` in degrees.
-pub fn parse_mounting(s: &str) -> std::result::Result<[f64; 3], String> {
+pub fn parse_mounting(s: &str) -> std::result::Result<Rotation<Body, Body>, String> {
     let v: Vec<f64> = s
         .split(',')
         .map(|p| p.trim().parse::<f64>())
         .collect::<std::result::Result<_, _>>()
         .map_err(|_| format!("expected ROLL,PITCH,YAW in degrees, got '{s}'"))?;
     match v.as_slice() {
-        [r, p, y] if v.iter().all(|x| x.is_finite()) => Ok([*r, *p, *y]),
+        [r, p, y] => mounting_from_degrees(*r, *p, *y),
         _ => Err(format!(
             "expected three finite angles ROLL,PITCH,YAW in degrees, got '{s}'"
         )),
     }
 }
 
-fn secs_ns(s: f64) -> u64 {
-    (s * 1e9).round() as u64
-}
-
 impl ReplayArgs {
-    /// The engine options of these arguments.
-    pub fn options(&self, ctx: &Context) -> ReplayOptions {
+    /// The engine options of these arguments (each already checked by its parser).
+    pub fn options(&self, ctx: &Context) -> Result<ReplayOptions> {
+        let ns =
+            |what: &str, s: f64| seconds_ns(s).map_err(|e| Error::usage(format!("--{what}: {e}")));
         let mut o = ReplayOptions::new(self.log.clone());
         o.overrides = self.input.overrides();
         o.position = self.position;
-        if let Some([r, p, y]) = self.mounting {
-            o.mounting = Rotation::<Body, Body>::from_roll_pitch_yaw(
-                r.to_radians(),
-                p.to_radians(),
-                y.to_radians(),
-            );
-        }
-        o.platform = match self.platform {
-            PlatformArg::Ned => Platform::Ned,
-            PlatformArg::Track => Platform::Track,
-        };
+        o.mounting = self.mounting.unwrap_or_else(Rotation::identity);
+        o.platform = self.platform;
         o.nav = NavOptions {
-            half_window_ns: secs_ns(self.window / 2.0),
-            gap_limit_ns: secs_ns(self.gap_limit),
+            half_window_ns: ns("window", self.window / 2.0)?,
+            gap_limit_ns: ns("gap-limit", self.gap_limit)?,
         };
         o.states.scale_factor = self.scale_factors;
         o.bounds.max_bias_mps2 = self.max_bias;
         o.bounds.max_misalignment_rad = self.max_misalignment.to_radians();
         o.copy_input = !self.no_copy_input;
-        o.alignment_period_ns = secs_ns(self.alignment_period);
-        o.gravity_model = match self.gravity {
-            GravityArg::ClosedForm => GravityModel::ClosedForm,
-            GravityArg::PaperEq8 => GravityModel::PaperEq8,
-            GravityArg::PaperEq9 => GravityModel::PaperEq9Linear,
-        };
-        o.d_model = match self.d_model {
-            DModelArg::Exact => DModel::Exact,
-            DModelArg::Harlan => DModel::Harlan,
-            DModelArg::PaperSpherical => DModel::PaperSpherical,
-            DModelArg::PaperGeocentric => DModel::PaperGeocentric,
-        };
+        o.alignment_period_ns = ns("alignment-period", self.alignment_period)?;
+        o.gravity_model = self.gravity;
+        o.d_model = self.d_model;
         o.progress = ctx.progress;
-        o
+        Ok(o)
     }
 
     /// The output path: `--output`, else the log's name with `.accalign.mcap`.
@@ -218,21 +184,12 @@ impl ReplayArgs {
     }
 }
 
-/// `dir/name.mcap` → `dir/name.accalign.mcap`.
-pub fn default_output(log: &Path) -> PathBuf {
-    let stem = log
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "replay".into());
-    log.with_file_name(format!("{stem}.accalign.mcap"))
-}
-
 /// Runs `accalign replay`.
 pub fn run(ctx: &Context, args: &ReplayArgs) -> Result<()> {
     crate::interrupt::install();
-    let opts = args.options(ctx);
+    let opts = args.options(ctx)?;
     let target = args.output_path();
-    let (out, summary) = replay_to_temporary(&opts, &target, args.force, None)?;
+    let (out, summary) = run_to_temporary(&opts, &target, args.force, None)?;
     let summary_file = args
         .summary
         .as_ref()
@@ -247,96 +204,6 @@ pub fn run(ctx: &Context, args: &ReplayArgs) -> Result<()> {
         file.commit(true)?;
     }
     print_summary(&summary, args.format, &target)
-}
-
-/// Replays `opts` into the output MCAP `target` exactly as `accalign replay` writes it (refused
-/// over the input, or over an existing file unless `force`; written to a temporary file and
-/// renamed on success), also handing every result to `also` (the Python package's
-/// [`crate::replay::arrays::ArraySink`]). Neither prints nor installs the Ctrl-C handler.
-pub fn write_replay_file(
-    opts: &ReplayOptions,
-    target: &Path,
-    force: bool,
-    also: Option<&mut dyn Sink>,
-) -> Result<Summary> {
-    let (out, summary) = replay_to_temporary(opts, target, force, also)?;
-    out.commit(force)?;
-    Ok(summary)
-}
-
-fn replay_to_temporary(
-    opts: &ReplayOptions,
-    target: &Path,
-    force: bool,
-    also: Option<&mut dyn Sink>,
-) -> Result<(AtomicOutput, Summary)> {
-    if same_file(target, &opts.input) {
-        return Err(Error::usage(format!(
-            "{}: the output would overwrite the input",
-            target.display()
-        )));
-    }
-    let out = AtomicOutput::create(target, force)?;
-    let summary = write_replay(opts, &out, also)?;
-    Ok((out, summary))
-}
-
-fn write_replay(
-    opts: &ReplayOptions,
-    out: &AtomicOutput,
-    also: Option<&mut dyn Sink>,
-) -> Result<Summary> {
-    let file = out
-        .file()
-        .try_clone()
-        .map_err(|e| Error::cant_create(format!("{}: {e}", out.target().display())))?;
-    let mut sink = Tee {
-        mcap: McapSink::new(BufWriter::new(file))?,
-        also,
-    };
-    let result = replay(opts, &mut sink);
-    // Finish even after a failure: the mcap writer must not be dropped unfinished.
-    let finished = sink.mcap.finish();
-    let summary = result?;
-    finished?;
-    Ok(summary)
-}
-
-/// The output MCAP and, optionally, another sink fed with the same results.
-struct Tee<'a, M: Sink> {
-    mcap: M,
-    also: Option<&'a mut dyn Sink>,
-}
-
-impl<M: Sink> Sink for Tee<'_, M> {
-    fn begin(&mut self, info: &LogInfo) -> Result<()> {
-        self.mcap.begin(info)?;
-        self.also.as_mut().map_or(Ok(()), |s| s.begin(info))
-    }
-
-    fn copy(&mut self, msg: &LogMessage) -> Result<()> {
-        self.mcap.copy(msg)?;
-        self.also.as_mut().map_or(Ok(()), |s| s.copy(msg))
-    }
-
-    fn sample(&mut self, s: &SampleOut<'_>) -> Result<()> {
-        self.mcap.sample(s)?;
-        self.also.as_mut().map_or(Ok(()), |a| a.sample(s))
-    }
-
-    fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()> {
-        self.mcap.alignment(t_ns, rec)?;
-        self.also
-            .as_mut()
-            .map_or(Ok(()), |s| s.alignment(t_ns, rec))
-    }
-}
-
-fn same_file(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(x), Ok(y)) => x == y,
-        _ => false,
-    }
 }
 
 fn print_summary(summary: &Summary, format: Format, target: &Path) -> Result<()> {

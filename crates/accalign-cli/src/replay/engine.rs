@@ -3,13 +3,14 @@
 
 use std::collections::{BTreeMap, VecDeque};
 
-use accalign_core::alignment::{AlignmentAccumulator, AlignmentEstimate, BatchScores};
+use accalign_core::alignment::AlignmentEstimate;
 use accalign_core::compensate::{Compensated, Compensator};
-use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::frames::{Body, Ned, Rotation};
 use accalign_core::gravity::GravityCache;
 use accalign_core::motion::NavState;
 use accalign_core::vertical::horizontal_specific_force_mps2;
 
+use super::estimator::Estimator;
 use super::nav::{AttitudeSeries, NavMiss, NavTrack, TimeNs};
 use super::records::{AlignmentRecord, VelocitySource};
 use super::{Platform, ReplayOptions};
@@ -112,8 +113,6 @@ pub struct EngineResult {
     pub imu_compensated: u64,
     /// Rejected or flagged samples by reason (`role:reason`).
     pub rejected: BTreeMap<String, u64>,
-    /// The alignment accumulator over all compensated samples.
-    pub accumulator: AlignmentAccumulator,
     /// D1, D2, D statistics (mGal).
     pub d_terms_mgal: [TermStats; 3],
     /// Sum of |f_meas| and of |f_expected| (m/s²), for the scale check.
@@ -122,9 +121,6 @@ pub struct EngineResult {
     pub sensor_axes: Axes,
     /// First and last IMU time compensated (ns).
     pub span_ns: Option<(TimeNs, TimeNs)>,
-    /// Batch scores of the residuals under the running estimate, for the sandwich 1-sigma
-    /// that allows for time-correlated residuals.
-    pub scores: BatchScores,
 }
 
 /// The engine's state between stream items.
@@ -138,10 +134,10 @@ pub struct Engine<'a> {
     attitudes: AttitudeSeries,
     pending: VecDeque<(ImuSample, LogMessage)>,
     next_alignment_ns: Option<TimeNs>,
-    next_batch_ns: Option<TimeNs>,
-    running: Option<AlignmentEstimate>,
     last_nav_ns: [Option<TimeNs>; 3],
-    /// Counters and the accumulated estimate.
+    /// The estimate of the triad's errors, fed with every compensated sample.
+    pub estimator: Estimator,
+    /// Counters and statistics.
     pub result: EngineResult,
 }
 
@@ -167,9 +163,8 @@ impl<'a> Engine<'a> {
             attitudes: AttitudeSeries::default(),
             pending: VecDeque::new(),
             next_alignment_ns: None,
-            next_batch_ns: None,
-            running: None,
             last_nav_ns: [None; 3],
+            estimator: Estimator::new(opts.states, opts.bounds, opts.nav.half_window_ns),
             result: EngineResult::default(),
         })
     }
@@ -249,7 +244,7 @@ impl<'a> Engine<'a> {
         self.attitudes.close();
         self.drain(sink)?;
         if let Some((_, last)) = self.result.span_ns {
-            let est = self.estimate();
+            let est = self.estimator.estimate();
             sink.alignment(last, &self.record(last, &est))?;
         }
         Ok(())
@@ -355,8 +350,7 @@ impl<'a> Engine<'a> {
             .comp
             .compensate_cached(&mut self.gravity, &c_bn, &state, &f);
         let expected = out.expected_mps2;
-        self.result.accumulator.push(&(f - expected), &expected);
-        self.track_correlation(t, &(f - expected), &expected);
+        self.estimator.push(t, &(f - expected), &expected);
         self.result.imu_compensated += 1;
         self.result.norm_sums.0 += f.norm();
         self.result.norm_sums.1 += expected.norm();
@@ -387,19 +381,6 @@ impl<'a> Engine<'a> {
         self.maybe_alignment(t, sink)
     }
 
-    /// Batches are five smoothing windows long (at least 5 s): much longer than the correlation
-    /// the differentiator gives the navigation-derived acceleration.
-    fn track_correlation(&mut self, t: TimeNs, y: &Vector<Body>, f: &Vector<Body>) {
-        let Some(est) = &self.running else { return };
-        self.result.scores.push(est, y, f);
-        let batch = (10 * self.opts.nav.half_window_ns).max(5_000_000_000);
-        let next = *self.next_batch_ns.get_or_insert(t.saturating_add(batch));
-        if t >= next {
-            self.result.scores.end_batch();
-            self.next_batch_ns = Some(t.saturating_add(batch));
-        }
-    }
-
     fn maybe_alignment(&mut self, t: TimeNs, sink: &mut dyn Sink) -> Result<()> {
         let period = self.opts.alignment_period_ns;
         let next = *self
@@ -407,31 +388,10 @@ impl<'a> Engine<'a> {
             .get_or_insert(t.saturating_add(period));
         if t >= next {
             self.next_alignment_ns = Some(t.saturating_add(period));
-            let est = self.estimate();
+            let est = self.estimator.update();
             sink.alignment(t, &self.record(t, &est))?;
-            self.running = Some(est);
         }
         Ok(())
-    }
-
-    /// The unconstrained estimate of everything accumulated so far, with robust 1-sigma.
-    pub fn estimate(&self) -> AlignmentEstimate {
-        let est = self
-            .result
-            .accumulator
-            .solve_unconstrained(&self.opts.states);
-        self.with_robust_sigma(est)
-    }
-
-    /// `est` with each 1-sigma the larger of the white-noise one and the batch sandwich (which
-    /// allows for residuals correlated in time, e.g. by the smoothing differentiator).
-    pub fn with_robust_sigma(&self, mut est: AlignmentEstimate) -> AlignmentEstimate {
-        let r = &self.result;
-        let robust = r.scores.sigma(&r.accumulator, &est, &self.opts.states);
-        for (s, rb) in est.sigma.iter_mut().zip(robust) {
-            *s = s.max(rb);
-        }
-        est
     }
 
     fn record(&self, t: TimeNs, est: &AlignmentEstimate) -> AlignmentRecord {

@@ -2,11 +2,14 @@
 //!
 //! [`replay`] opens the log, detects the channel roles, runs the [`engine`] over the
 //! time-ordered stream and hands every result to a [`Sink`]: [`output::McapSink`] writes the
-//! output MCAP of conventions §5, the Python package collects arrays. The final estimate is solved
-//! with bounds (clarabel) and returned in a [`summary::Summary`].
+//! output MCAP of conventions §5, the Python package collects arrays. The [`estimator`] owns the
+//! estimate of the triad's errors; its final bounded solve (clarabel) is reported in a
+//! [`summary::Summary`], which only formats.
 
 pub mod arrays;
 pub mod engine;
+pub mod estimator;
+pub mod file;
 pub mod nav;
 pub mod output;
 pub mod records;
@@ -21,6 +24,7 @@ use accalign_core::gravity::GravityModel;
 use accalign_core::motion::DModel;
 
 pub use engine::{Discard, Engine, EngineResult, SampleOut, Sink};
+pub use file::{default_output, run_to_file, run_to_temporary};
 pub use nav::NavOptions;
 
 use crate::error::{Error, Result};
@@ -36,6 +40,50 @@ pub enum Platform {
     Ned,
     /// Level, x along the ground track (course from the velocity).
     Track,
+}
+
+accalign_core::named!(Platform, "platform", [(Ned, "ned"), (Track, "track")]);
+
+/// A fixed position from degrees and metres (`--position`, Python's `position`): latitude in
+/// [−90°, 90°], longitude in [−180°, 360°], height above the WGS-84 ellipsoid, all finite.
+pub fn fixed_position(
+    lat_deg: f64,
+    lon_deg: f64,
+    h_m: f64,
+) -> std::result::Result<GeoPosition, String> {
+    if !(-180.0..=360.0).contains(&lon_deg) {
+        return Err(format!("longitude {lon_deg}° is outside [-180, 360]"));
+    }
+    GeoPosition::from_degrees(lat_deg, lon_deg, h_m)
+        .map_err(|_| format!("latitude {lat_deg}° must be in [-90, 90] and all values finite"))
+}
+
+/// The mounting `C_imu^body` from roll, pitch, yaw in degrees (3-2-1 sequence; `--mounting`,
+/// Python's `mounting_deg`), all finite.
+pub fn mounting_from_degrees(
+    roll_deg: f64,
+    pitch_deg: f64,
+    yaw_deg: f64,
+) -> std::result::Result<Rotation<Body, Body>, String> {
+    if ![roll_deg, pitch_deg, yaw_deg].iter().all(|x| x.is_finite()) {
+        return Err(format!(
+            "expected three finite angles ROLL,PITCH,YAW in degrees, got {roll_deg},{pitch_deg},{yaw_deg}"
+        ));
+    }
+    Ok(Rotation::from_roll_pitch_yaw(
+        roll_deg.to_radians(),
+        pitch_deg.to_radians(),
+        yaw_deg.to_radians(),
+    ))
+}
+
+/// Whole nanoseconds of a positive, finite number of seconds (the options' periods).
+pub fn seconds_ns(s: f64) -> std::result::Result<u64, String> {
+    if s.is_finite() && s > 0.0 {
+        Ok((s * 1e9).round() as u64)
+    } else {
+        Err(format!("expected a positive number of seconds, got {s}"))
+    }
 }
 
 /// Everything a replay needs besides the sink.
@@ -135,7 +183,15 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
             summary::rejection_text(&engine.result.rejected)
         )));
     }
-    summary::Summary::build(opts, input.info(), &roles, stream.stats(), &engine)
+    let estimate = engine.estimator.finish();
+    summary::Summary::build(
+        opts,
+        input.info(),
+        &roles,
+        stream.stats(),
+        &engine.result,
+        &estimate,
+    )
 }
 
 fn check_non_finite(opts: &ReplayOptions, r: &EngineResult) -> Result<()> {

@@ -9,14 +9,9 @@
 //! | [`VERTICAL`] | `accalign.Vertical` (json) | apparent-vertical angle, components, Γ |
 //! | [`ALIGNMENT`] | `accalign.Alignment` (json) | running estimate with 1-sigma and observability |
 
-use std::collections::{BTreeMap, HashMap};
 use std::io::{Seek, Write};
-use std::sync::Arc;
-use std::sync::mpsc::{self, Receiver, Sender, SyncSender};
-use std::thread::JoinHandle;
 
 use accalign_core::frames::{Body, Vector};
-use mcap::records::MessageHeader;
 use mcap::{Compression, WriteOptions};
 use serde::Serialize;
 
@@ -28,7 +23,9 @@ use crate::input::{LogInfo, LogMessage};
 use crate::msg::json::Axes;
 use crate::msg::ros::{Header, Imu, Quaternion, RosMessage, Time, Vector3, Vector3Stamped};
 use crate::msg::sample::ImuSample;
-use crate::schemas::{self, JsonSchemaDoc};
+use crate::output::channels::{json_channel, ros_channel};
+use crate::output::{ChannelCopies, McapOutput, Sequence, Target, write_error};
+use crate::schemas;
 
 /// Topic of the compensated IMU.
 pub const IMU_COMPENSATED: &str = "/accalign/imu_compensated";
@@ -46,29 +43,16 @@ pub const ALIGNMENT: &str = "/accalign/alignment";
 /// 384 MB) in about two thirds of the time; see BENCHMARKS.md.
 const ZSTD_LEVEL: u32 = 1;
 
-/// Bytes of encoded messages per [`Batch`] handed to the writer thread (a few hundred
-/// messages: one hand-off per batch, not per message).
-const BATCH_BYTES: usize = 256 * 1024;
-
-/// Batches queued for the writer thread at most. With the one being filled, the one being
-/// written and the recycled ones, memory stays a few MiB whatever the log's length.
-const BATCHES_QUEUED: usize = 4;
-
-/// Writes the replay's output MCAP. The engine's thread encodes the messages (CDR, JSON) into
-/// batches; a writer thread owns the [`mcap::Writer`] and does the zstd compression and the
-/// file writes, so that the two overlap on two cores. The writer makes exactly the calls, in
-/// the same order, that a single-threaded sink would, so the file is the same byte for byte.
+/// Writes the replay's output MCAP through [`McapOutput`]: the engine's thread encodes the
+/// messages (CDR, JSON), the writer thread compresses and writes them.
 ///
 /// Compression inside the writer stays on its thread (`compression_threads(0)`): mcap's zstd
 /// workers only take over a whole chunk at its end and added locking and hand-off without
 /// overlap on a 2-core machine (+20 % wall time in `benches/replay.rs`; with the writer
 /// thread, 6.8–7.0 s against 5.8 s for the one-hour flight, see BENCHMARKS.md).
-pub struct McapSink {
+pub struct McapSink<W> {
     channels: OutputChannels,
-    batch: Batch,
-    queue: Option<SyncSender<Command>>,
-    recycled: Receiver<Batch>,
-    writer: Option<JoinHandle<Result<()>>>,
+    out: McapOutput<W>,
     /// Encoding buffers reused for every sample (no allocation per message).
     buf: Vec<u8>,
     motion_buf: Vec<u8>,
@@ -84,171 +68,6 @@ struct OutputChannels {
     alignment: u16,
 }
 
-/// The channel a message goes to.
-#[derive(Clone, Copy, Debug)]
-enum Target {
-    /// An output channel (its id in the output).
-    Output(u16),
-    /// The copy of an input channel (its id in the input), registered on first use.
-    Input(u16),
-}
-
-/// One message of a [`Batch`]: channel, log and publish times (ns) and the end of its bytes
-/// in [`Batch::data`] (it starts where the previous one ends).
-#[derive(Clone, Copy, Debug)]
-struct Pending {
-    target: Target,
-    log_ns: u64,
-    publish_ns: u64,
-    end: usize,
-}
-
-/// Encoded messages on their way to the writer thread, in output order.
-#[derive(Debug)]
-struct Batch {
-    data: Vec<u8>,
-    messages: Vec<Pending>,
-}
-
-impl Batch {
-    /// An empty batch with room for [`BATCH_BYTES`] and a few hundred messages.
-    fn with_capacity() -> Self {
-        Self {
-            data: Vec::with_capacity(BATCH_BYTES + 4096),
-            messages: Vec::with_capacity(1024),
-        }
-    }
-
-    /// Ends a message whose bytes have just been appended to `data`.
-    fn push(&mut self, target: Target, log_ns: u64, publish_ns: u64) {
-        let end = self.data.len();
-        self.messages.push(Pending {
-            target,
-            log_ns,
-            publish_ns,
-            end,
-        });
-    }
-
-    /// Every message with its bytes.
-    fn iter(&self) -> impl Iterator<Item = (&Pending, &[u8])> {
-        let starts = std::iter::once(0).chain(self.messages.iter().map(|m| m.end));
-        self.messages
-            .iter()
-            .zip(starts)
-            .map(|(m, start)| (m, &self.data[start..m.end]))
-    }
-}
-
-/// What the writer thread is told, in order.
-enum Command {
-    /// The input's channels, for the copies.
-    Begin(HashMap<u16, Arc<mcap::Channel<'static>>>),
-    /// Messages to write.
-    Write(Batch),
-}
-
-fn write_error(e: mcap::McapError) -> Error {
-    Error::cant_create(format!("writing the output MCAP: {e}"))
-}
-
-/// The writing half of [`McapSink`], on its own thread: the mcap writer, the input channels
-/// and their copies in the output, the sequence numbers.
-struct Writer<W: Write + Seek> {
-    mcap: mcap::Writer<W>,
-    inputs: HashMap<u16, Arc<mcap::Channel<'static>>>,
-    copied: HashMap<u16, u16>,
-    sequence: u32,
-}
-
-impl<W: Write + Seek> Writer<W> {
-    /// Writes every command of `queue` until the sink hangs up or a write fails, returning
-    /// each written batch, emptied, on `recycle`; then finishes the file (also after a
-    /// failure: the mcap writer must not be dropped unfinished). The first error wins.
-    fn run(mut self, queue: &Receiver<Command>, recycle: &Sender<Batch>) -> Result<()> {
-        let written = queue.iter().try_for_each(|command| match command {
-            Command::Begin(inputs) => {
-                self.inputs = inputs;
-                Ok(())
-            }
-            Command::Write(mut batch) => {
-                self.write(&batch)?;
-                batch.data.clear();
-                batch.messages.clear();
-                // The sink may be gone already; then the batch is simply dropped.
-                let _ = recycle.send(batch);
-                Ok(())
-            }
-        });
-        let finished = self.finish();
-        written.and(finished)
-    }
-
-    fn write(&mut self, batch: &Batch) -> Result<()> {
-        for (m, data) in batch.iter() {
-            let channel = match m.target {
-                Target::Output(id) => Some(id),
-                Target::Input(id) => self.output_channel(id)?,
-            };
-            if let Some(id) = channel {
-                self.put(id, m.log_ns, m.publish_ns, data)?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Writes the summary and footer and flushes the file.
-    fn finish(mut self) -> Result<()> {
-        self.mcap.finish().map_err(write_error)?;
-        self.mcap
-            .into_inner()
-            .flush()
-            .map_err(|e| Error::cant_create(format!("writing the output MCAP: {e}")))
-    }
-
-    fn put(&mut self, channel_id: u16, log_ns: u64, publish_ns: u64, data: &[u8]) -> Result<()> {
-        self.sequence = self.sequence.wrapping_add(1);
-        let header = MessageHeader {
-            channel_id,
-            sequence: self.sequence,
-            log_time: log_ns,
-            publish_time: publish_ns,
-        };
-        self.mcap
-            .write_to_known_channel(&header, data)
-            .map_err(write_error)
-    }
-
-    /// The output channel copying input channel `input_id`, added on its first message;
-    /// `None` for a channel the input does not declare.
-    fn output_channel(&mut self, input_id: u16) -> Result<Option<u16>> {
-        if let Some(&id) = self.copied.get(&input_id) {
-            return Ok(Some(id));
-        }
-        let Some(channel) = self.inputs.get(&input_id).cloned() else {
-            return Ok(None);
-        };
-        let schema_id = match &channel.schema {
-            Some(sc) => self
-                .mcap
-                .add_schema(&sc.name, &sc.encoding, &sc.data)
-                .map_err(write_error)?,
-            None => 0,
-        };
-        let id = self
-            .mcap
-            .add_channel(
-                schema_id,
-                &channel.topic,
-                &channel.message_encoding,
-                &channel.metadata,
-            )
-            .map_err(write_error)?;
-        self.copied.insert(input_id, id);
-        Ok(Some(id))
-    }
-}
-
 /// Starts the file on `w`: header and the five output channels.
 fn start_file<W: Write + Seek>(w: W) -> Result<(mcap::Writer<W>, OutputChannels)> {
     let mut mcap = WriteOptions::new()
@@ -259,138 +78,43 @@ fn start_file<W: Write + Seek>(w: W) -> Result<(mcap::Writer<W>, OutputChannels)
         .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
         .create(w)
         .map_err(write_error)?;
-    let qos = BTreeMap::from([("offered_qos_profiles".to_owned(), String::new())]);
-    let mut ros = |name: &str, text: &str, topic: &str| -> Result<u16> {
-        let schema = mcap
-            .add_schema(name, "ros2msg", text.as_bytes())
-            .map_err(write_error)?;
-        mcap.add_channel(schema, topic, "cdr", &qos)
-            .map_err(write_error)
-    };
-    let imu = ros(Imu::TYPE_NAME, Imu::SCHEMA_TEXT, IMU_COMPENSATED)?;
-    let motion = ros(
-        Vector3Stamped::TYPE_NAME,
-        Vector3Stamped::SCHEMA_TEXT,
-        MOTION_ACCEL,
-    )?;
-    let mut json = |doc: JsonSchemaDoc, topic: &str| -> Result<u16> {
-        let schema = mcap
-            .add_schema(doc.name, schemas::SCHEMA_ENCODING, doc.text.as_bytes())
-            .map_err(write_error)?;
-        mcap.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &BTreeMap::new())
-            .map_err(write_error)
-    };
+    let imu = ros_channel::<Imu, W>(&mut mcap, IMU_COMPENSATED)?;
+    let motion = ros_channel::<Vector3Stamped, W>(&mut mcap, MOTION_ACCEL)?;
     let channels = OutputChannels {
         imu,
         motion,
-        d_terms: json(schemas::ACCALIGN_D_TERMS, D_TERMS)?,
-        vertical: json(schemas::ACCALIGN_VERTICAL, VERTICAL)?,
-        alignment: json(schemas::ACCALIGN_ALIGNMENT, ALIGNMENT)?,
+        d_terms: json_channel(&mut mcap, schemas::ACCALIGN_D_TERMS, D_TERMS)?,
+        vertical: json_channel(&mut mcap, schemas::ACCALIGN_VERTICAL, VERTICAL)?,
+        alignment: json_channel(&mut mcap, schemas::ACCALIGN_ALIGNMENT, ALIGNMENT)?,
     };
     Ok((mcap, channels))
 }
 
-impl McapSink {
+impl<W: Write + Seek + Send + 'static> McapSink<W> {
     /// Starts the file on `w` (header and the five output channels) and the writer thread.
-    pub fn new<W: Write + Seek + Send + 'static>(w: W) -> Result<Self> {
+    pub fn new(w: W) -> Result<Self> {
         let (mcap, channels) = start_file(w)?;
-        let writer = Writer {
-            mcap,
-            inputs: HashMap::new(),
-            copied: HashMap::new(),
-            sequence: 0,
-        };
-        let (queue, commands) = mpsc::sync_channel(BATCHES_QUEUED);
-        let (recycle, recycled) = mpsc::channel();
-        let handle = std::thread::Builder::new()
-            .name("accalign-mcap-writer".to_owned())
-            .spawn(move || writer.run(&commands, &recycle))
-            .map_err(|e| Error::internal(format!("starting the MCAP writer thread: {e}")))?;
         Ok(Self {
             channels,
-            batch: Batch::with_capacity(),
-            queue: Some(queue),
-            recycled,
-            writer: Some(handle),
+            out: McapOutput::start(mcap)?,
             buf: Vec::with_capacity(1024),
             motion_buf: Vec::with_capacity(256),
         })
     }
 
     /// Writes what is left, the summary and the footer; the file is complete only after this.
-    pub fn finish(mut self) -> Result<()> {
-        let sent = self.send_batch();
-        self.queue = None; // hang up: the writer finishes the file
-        let finished = self.join_writer();
-        sent.and(finished)
+    pub fn finish(self) -> Result<()> {
+        self.out.finish().map(drop)
     }
 
-    /// The writer thread's result, once it has ended.
-    fn join_writer(&mut self) -> Result<()> {
-        let handle = self
-            .writer
-            .take()
-            .ok_or_else(|| Error::internal("the MCAP writer thread was already joined"))?;
-        handle
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    fn put(&mut self, channel: u16, times: (u64, u64), data: &[u8]) -> Result<()> {
+        self.out
+            .put(Target::Output(channel), Sequence::Next, times, data)
     }
 
-    /// Hands the current batch to the writer thread (if it holds anything) and continues with
-    /// a recycled one. A writer that has stopped reports its error.
-    fn send_batch(&mut self) -> Result<()> {
-        if self.batch.messages.is_empty() {
-            return Ok(());
-        }
-        let next = self
-            .recycled
-            .try_recv()
-            .unwrap_or_else(|_| Batch::with_capacity());
-        let batch = std::mem::replace(&mut self.batch, next);
-        self.send(Command::Write(batch))
-    }
-
-    /// Queues `command` for the writer thread; a writer that has stopped (after a failed
-    /// write) reports its error.
-    fn send(&mut self, command: Command) -> Result<()> {
-        if let Some(queue) = &self.queue
-            && queue.send(command).is_ok()
-        {
-            return Ok(());
-        }
-        self.queue = None;
-        self.join_writer()
-            .and(Err(Error::internal("the MCAP writer thread stopped early")))
-    }
-
-    /// Ends a message whose bytes have just been appended to the batch; sends a full batch.
-    fn queued(&mut self, target: Target, log_ns: u64, publish_ns: u64) -> Result<()> {
-        self.batch.push(target, log_ns, publish_ns);
-        if self.batch.data.len() >= BATCH_BYTES {
-            self.send_batch()?;
-        }
-        Ok(())
-    }
-
-    fn put(&mut self, target: Target, log_ns: u64, publish_ns: u64, data: &[u8]) -> Result<()> {
-        self.batch.data.extend_from_slice(data);
-        self.queued(target, log_ns, publish_ns)
-    }
-
-    /// `value` as JSON, encoded straight into the batch.
-    fn put_json<T: Serialize>(
-        &mut self,
-        channel_id: u16,
-        log_ns: u64,
-        publish_ns: u64,
-        value: &T,
-    ) -> Result<()> {
-        let start = self.batch.data.len();
-        if let Err(e) = serde_json::to_writer(&mut self.batch.data, value) {
-            self.batch.data.truncate(start);
-            return Err(Error::internal(format!("JSON encoding: {e}")));
-        }
-        self.queued(Target::Output(channel_id), log_ns, publish_ns)
+    fn put_json<T: Serialize>(&mut self, channel: u16, times: (u64, u64), value: &T) -> Result<()> {
+        self.out
+            .put_json(Target::Output(channel), Sequence::Next, times, value)
     }
 }
 
@@ -498,23 +222,23 @@ fn encode_sample(
     .map_err(err)
 }
 
-impl Sink for McapSink {
+impl<W: Write + Seek + Send + 'static> Sink for McapSink<W> {
     fn begin(&mut self, info: &LogInfo) -> Result<()> {
-        let inputs = info
-            .channels
-            .iter()
-            .map(|(&id, c)| (id, Arc::clone(&c.mcap)))
-            .collect();
-        self.send(Command::Begin(inputs))
+        self.out.copy_channels(ChannelCopies::of(info))
     }
 
     fn copy(&mut self, msg: &LogMessage) -> Result<()> {
-        let target = Target::Input(msg.channel_id);
-        self.put(target, msg.log_time_ns, msg.publish_time_ns, &msg.data)
+        let times = (msg.log_time_ns, msg.publish_time_ns);
+        self.out.put(
+            Target::Input(msg.channel_id),
+            Sequence::Next,
+            times,
+            &msg.data,
+        )
     }
 
     fn sample(&mut self, s: &SampleOut<'_>) -> Result<()> {
-        let (log, publish) = (s.raw.log_time_ns, s.raw.publish_time_ns);
+        let times = (s.raw.log_time_ns, s.raw.publish_time_ns);
         let axes = s.imu.sensor_axes;
         let (mut imu_buf, mut motion_buf) = (
             std::mem::take(&mut self.buf),
@@ -529,18 +253,18 @@ impl Sink for McapSink {
             &mut imu_buf,
             &mut motion_buf,
         )
-        .and_then(|()| self.put(Target::Output(ch.imu), log, publish, &imu_buf))
-        .and_then(|()| self.put(Target::Output(ch.motion), log, publish, &motion_buf));
+        .and_then(|()| self.put(ch.imu, times, &imu_buf))
+        .and_then(|()| self.put(ch.motion, times, &motion_buf));
         (self.buf, self.motion_buf) = (imu_buf, motion_buf);
         written?;
         let d = DTermsRecord::new(s.t_ns, &s.out, &s.state, s.velocity_source);
-        self.put_json(ch.d_terms, log, publish, &d)?;
+        self.put_json(ch.d_terms, times, &d)?;
         let v = VerticalRecord::new(s.t_ns, &s.out, s.epsilon_rad, s.f_h_mps2);
-        self.put_json(ch.vertical, log, publish, &v)
+        self.put_json(ch.vertical, times, &v)
     }
 
     fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()> {
-        self.put_json(self.channels.alignment, t_ns, t_ns, rec)
+        self.put_json(self.channels.alignment, (t_ns, t_ns), rec)
     }
 }
 
@@ -635,84 +359,6 @@ mod tests {
                 assert_eq!(b, rb, "motion, frame {frame:?}, {order:?}");
             }
         }
-    }
-
-    /// A file in memory that fails every write after `limit` bytes.
-    struct FailingFile {
-        inner: std::io::Cursor<Vec<u8>>,
-        limit: u64,
-    }
-
-    impl Write for FailingFile {
-        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-            if self.inner.position() + buf.len() as u64 > self.limit {
-                return Err(std::io::Error::other("disk full"));
-            }
-            self.inner.write(buf)
-        }
-        fn flush(&mut self) -> std::io::Result<()> {
-            Ok(())
-        }
-    }
-
-    impl Seek for FailingFile {
-        fn seek(&mut self, pos: std::io::SeekFrom) -> std::io::Result<u64> {
-            self.inner.seek(pos)
-        }
-    }
-
-    /// Writes `n` messages of 1 KiB on the D-terms channel: message `i` holds `i` in its first
-    /// 8 bytes, then pseudo-random (incompressible) bytes.
-    fn write_numbered(sink: &mut McapSink, n: u64) -> Result<()> {
-        let d_terms = Target::Output(sink.channels.d_terms);
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        (0..n).try_for_each(|i| {
-            let mut data = i.to_le_bytes().to_vec();
-            while data.len() < 1024 {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                data.extend_from_slice(&x.to_le_bytes());
-            }
-            sink.put(d_terms, i, i, &data)
-        })
-    }
-
-    #[test]
-    fn messages_of_many_batches_arrive_in_order() {
-        let path = std::env::temp_dir().join(format!("accalign-sink-{}.mcap", std::process::id()));
-        let file = std::fs::File::create(&path).unwrap();
-        let mut sink = McapSink::new(std::io::BufWriter::new(file)).unwrap();
-        let n = (BATCHES_QUEUED * 3 * BATCH_BYTES / 1024) as u64 + 7;
-        write_numbered(&mut sink, n).unwrap();
-        sink.finish().unwrap();
-        let bytes = std::fs::read(&path).unwrap();
-        std::fs::remove_file(&path).unwrap();
-        let mut seen = 0u64;
-        for (i, m) in mcap::MessageStream::new(&bytes).unwrap().enumerate() {
-            let m = m.unwrap();
-            assert_eq!(m.channel.topic, D_TERMS);
-            let number = u64::from_le_bytes(m.data[..8].try_into().unwrap());
-            assert_eq!(
-                (number, m.log_time, m.sequence),
-                (i as u64, i as u64, i as u32 + 1)
-            );
-            seen += 1;
-        }
-        assert_eq!(seen, n);
-    }
-
-    #[test]
-    fn a_failing_file_is_reported_not_lost_in_the_writer_thread() {
-        let file = FailingFile {
-            inner: std::io::Cursor::new(Vec::new()),
-            limit: 64 * 1024,
-        };
-        let mut sink = McapSink::new(file).unwrap();
-        let written = write_numbered(&mut sink, 100_000).and_then(|()| sink.finish());
-        let e = written.unwrap_err();
-        assert!(e.to_string().starts_with("writing the output MCAP"), "{e}");
-        assert_eq!(e.exit_code(), 73);
     }
 
     #[test]

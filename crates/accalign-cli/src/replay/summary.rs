@@ -14,7 +14,8 @@ use accalign_core::alignment::{AlignmentEstimate, STATES};
 use serde::Serialize;
 
 use super::ReplayOptions;
-use super::engine::{Engine, TermStats, scale_mismatch};
+use super::engine::{EngineResult, TermStats, scale_mismatch};
+use super::estimator::FinalEstimate;
 use super::records::in_sensor_axes;
 use crate::error::Result;
 use crate::input::{LogInfo, RoleChoice, Roles, StreamStats};
@@ -171,15 +172,15 @@ fn triple(e: &AlignmentEstimate, k: usize, axes: Axes) -> ([f64; 3], [Option<f64
 }
 
 impl Summary {
-    /// Solves the final bounded estimate and gathers everything.
+    /// Gathers the replay's counters `r` and its final estimate `fin`.
     pub fn build(
         opts: &ReplayOptions,
         info: &LogInfo,
         roles: &Roles,
         stats: &StreamStats,
-        engine: &Engine<'_>,
+        r: &EngineResult,
+        fin: &FinalEstimate,
     ) -> Result<Self> {
-        let r = &engine.result;
         let mut warnings = roles.warnings.clone();
         if stats.truncated {
             warnings.push(
@@ -188,21 +189,18 @@ impl Summary {
                     .into(),
             );
         }
-        let (est, active) = match r.accumulator.solve_bounded(&opts.states, &opts.bounds) {
-            Ok(b) => (engine.with_robust_sigma(b.estimate), b.active),
-            Err(e) => {
-                warnings.push(format!(
-                    "bounded solve failed ({e}); the unconstrained estimate is reported"
-                ));
-                (engine.estimate(), [None; STATES])
-            }
-        };
-        warnings.extend(physics_warnings(opts, engine, &est));
+        if let Some(e) = &fin.solve_failure {
+            warnings.push(format!(
+                "bounded solve failed ({e}); the unconstrained estimate is reported"
+            ));
+        }
+        let (est, active) = (&fin.estimate, &fin.active);
+        warnings.extend(physics_warnings(opts, r, est));
         let axes = r.sensor_axes;
-        let (bias, bias_sigma) = triple(&est, 0, axes);
-        let (mis, mis_sigma) = triple(&est, 1, axes);
+        let (bias, bias_sigma) = triple(est, 0, axes);
+        let (mis, mis_sigma) = triple(est, 1, axes);
         let with_scale = opts.states.scale_factor;
-        let (scale, scale_sigma) = triple(&est, 2, Axes::Frd);
+        let (scale, scale_sigma) = triple(est, 2, Axes::Frd);
         let o = |k: usize| {
             [
                 est.observable[3 * k],
@@ -215,7 +213,7 @@ impl Summary {
         if with_scale {
             observable.insert("scale_factor".into(), o(2));
         }
-        let active_bounds = active_bounds(&active, axes);
+        let active_bounds = active_bounds(active, axes);
         let terms =
             ["D1", "D2", "D"]
                 .iter()
@@ -265,7 +263,7 @@ impl Summary {
             },
             residual: Residual {
                 rms_mps2: est.residual_rms_mps2,
-                sigma_batches: r.scores.batches(),
+                sigma_batches: fin.sigma_batches,
             },
             d_terms_mgal: terms.collect(),
             warnings,
@@ -427,11 +425,11 @@ fn frames(opts: &ReplayOptions, roles: &Roles) -> BTreeMap<String, String> {
 
 fn physics_warnings(
     opts: &ReplayOptions,
-    engine: &Engine<'_>,
+    r: &EngineResult,
     est: &AlignmentEstimate,
 ) -> Vec<String> {
     let mut w = Vec::new();
-    if let Some(m) = scale_mismatch(&engine.result)
+    if let Some(m) = scale_mismatch(r)
         && m.abs() > 0.02
     {
         w.push(format!(

@@ -12,7 +12,7 @@
 //! | [`profile`] | smooth C² time profiles with closed-form derivatives |
 //! | [`trajectory`] | segment planning, RK4 position integration, true readings |
 //! | [`sensor`] | accelerometer/gyro/GNSS error models (ChaCha8, fixed streams) |
-//! | [`writer`] | MCAP output (ros2 / json) and atomic files |
+//! | [`writer`] | the simulated MCAP (ros2 / json) |
 //! | [`truth`] | the truth JSON |
 
 pub mod profile;
@@ -22,9 +22,12 @@ pub mod trajectory;
 pub mod truth;
 pub mod writer;
 
-use std::io::{Seek, Write};
+use std::fs;
+use std::io::{self, Seek, SeekFrom, Write};
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::output::{AtomicOutput, refuse_input};
 use crate::progress::Progress;
 
 use scenario::Scenario;
@@ -65,11 +68,195 @@ pub trait Observer {
 /// Observes nothing.
 impl Observer for () {}
 
+/// Where a simulation is written: the MCAP log and its truth JSON (`LOG.truth.json` beside
+/// it by default, [`default_truth_path`]), replacing existing files only with `force`.
+#[derive(Clone, Debug)]
+pub struct Files {
+    /// The MCAP log.
+    pub log: PathBuf,
+    /// The truth JSON.
+    pub truth: PathBuf,
+    /// Replace existing files.
+    pub force: bool,
+}
+
+/// A scenario to simulate: parsed and checked, with the text and the name of its source (a
+/// file path, or a label for text given directly).
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// The scenario (with any seed override applied).
+    pub scenario: Scenario,
+    /// Its TOML text, attached to the log.
+    pub text: String,
+    /// Where it came from, for messages and the log's metadata.
+    pub path: PathBuf,
+}
+
+impl Source {
+    /// The scenario file `path` (66 when unreadable, 65 when malformed).
+    pub fn from_file(path: &Path) -> Result<Self> {
+        let text = fs::read_to_string(path).map_err(|e| Error::input_io(path, &e))?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Self::from_text(text, &stem, path)
+    }
+
+    /// Scenario text named `name` when it has no `name` key, reported as coming from `path`
+    /// (65 when malformed).
+    pub fn from_text(text: String, name: &str, path: &Path) -> Result<Self> {
+        let scenario = Scenario::from_toml(&text, name)
+            .map_err(|e| Error::data(format!("{}: {}", path.display(), e.0)))?;
+        Ok(Self {
+            scenario,
+            text,
+            path: path.to_owned(),
+        })
+    }
+}
+
+/// `LOG.truth.json` beside `LOG.mcap`.
+pub fn default_truth_path(log: &Path) -> PathBuf {
+    log.with_extension("truth.json")
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Simulates `source` in `format`, handing every sample to `observer`, and writes the log and
+/// its truth JSON to `files` exactly as `accalign simulate` does (temporary files renamed on
+/// success); without `files`, nothing is written. Returns the truth report. Neither prints
+/// nor installs the Ctrl-C handler. Errors: the scenario cannot be flown (65, naming its
+/// source), an output exists or cannot be written (73), the two outputs are one file or
+/// overwrite the scenario (2), Ctrl-C (130).
+pub fn run(
+    source: &Source,
+    format: Format,
+    files: Option<&Files>,
+    progress: bool,
+    observer: &mut dyn Observer,
+) -> Result<TruthReport> {
+    let in_scenario = |e: &str| Error::data(format!("{}: {e}", source.path.display()));
+    let scenario = &source.scenario;
+    let trajectory = Trajectory::new(scenario).map_err(|e| in_scenario(&e.0))?;
+    let n = trajectory.sample_count(scenario.rates.imu_hz);
+    let progress = Progress::new(progress, Some(n), "simulate");
+    let mut flown = |out: &Files| -> Result<TruthReport> {
+        if out.truth == out.log {
+            return Err(Error::usage("--truth must differ from --output"));
+        }
+        refuse_input(&out.log, &source.path)?;
+        refuse_input(&out.truth, &source.path)?;
+        let log_out = AtomicOutput::create(&out.log, out.force)?;
+        let truth_out = AtomicOutput::create(&out.truth, out.force)?;
+        let names = RunNames {
+            scenario_file: &file_name(&source.path),
+            scenario_text: &source.text,
+            mcap_file: &file_name(&out.log),
+            truth_file: &file_name(&out.truth),
+        };
+        let result = simulate_observed(
+            scenario,
+            &trajectory,
+            format,
+            &names,
+            log_out.writer()?,
+            &progress,
+            observer,
+        );
+        let (_, report) = result.map_err(|e| scenario_or(e, &in_scenario, Some(&out.log)))?;
+        write_truth(&report, &truth_out)?;
+        log_out.commit(out.force)?;
+        truth_out.commit(out.force)?;
+        Ok(report)
+    };
+    let report = match files {
+        Some(out) => flown(out),
+        None => {
+            let names = RunNames {
+                scenario_file: &file_name(&source.path),
+                scenario_text: &source.text,
+                mcap_file: "",
+                truth_file: "",
+            };
+            let sink = NoFile::default();
+            simulate_observed(
+                scenario,
+                &trajectory,
+                format,
+                &names,
+                sink,
+                &progress,
+                observer,
+            )
+            .map(|(_, report)| report)
+            .map_err(|e| scenario_or(e, &in_scenario, None))
+        }
+    };
+    progress.finish();
+    report
+}
+
+/// A data error of the run as one of the scenario, any other error as one of `output`.
+fn scenario_or(e: Error, in_scenario: &dyn Fn(&str) -> Error, output: Option<&Path>) -> Error {
+    match output {
+        _ if e.exit_code() == 65 => in_scenario(e.message()),
+        Some(path) => e.context(path.display()),
+        None => e,
+    }
+}
+
+/// The truth report as pretty JSON into `out`'s temporary file.
+fn write_truth(report: &TruthReport, out: &AtomicOutput) -> Result<()> {
+    let mut json = serde_json::to_string_pretty(report)
+        .map_err(|e| Error::internal(format!("serialising the truth report: {e}")))?;
+    json.push('\n');
+    out.file()
+        .write_all(json.as_bytes())
+        .map_err(|e| Error::cant_create(format!("{}: {e}", out.target().display())))
+}
+
+/// A seekable writer that keeps nothing: the MCAP of a run without output files.
+#[derive(Default)]
+struct NoFile {
+    pos: u64,
+    len: u64,
+}
+
+impl Write for NoFile {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        self.pos += buf.len() as u64;
+        self.len = self.len.max(self.pos);
+        Ok(buf.len())
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Seek for NoFile {
+    fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
+        let target = match to {
+            SeekFrom::Start(p) => Some(p),
+            SeekFrom::End(d) => self.len.checked_add_signed(d),
+            SeekFrom::Current(d) => self.pos.checked_add_signed(d),
+        };
+        self.pos = target
+            .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "seek before the start"))?;
+        Ok(self.pos)
+    }
+}
+
 /// Simulates `scenario` (planned as `traj`) into the MCAP sink `out`, returning the sink and the
 /// truth report.
 /// Errors: a trajectory reaching the poles (exit 65), a write failure (exit 73), Ctrl-C
 /// (exit 130).
-pub fn simulate<W: Write + Seek>(
+pub fn simulate<W: Write + Seek + Send + 'static>(
     scenario: &Scenario,
     traj: &Trajectory,
     format: Format,
@@ -81,7 +268,7 @@ pub fn simulate<W: Write + Seek>(
 }
 
 /// [`simulate`], also handing every sample to `observer`.
-pub fn simulate_observed<W: Write + Seek>(
+pub fn simulate_observed<W: Write + Seek + Send + 'static>(
     scenario: &Scenario,
     traj: &Trajectory,
     format: Format,
@@ -156,4 +343,21 @@ pub fn simulate_observed<W: Write + Seek>(
         final_bias_mps2: bias,
     };
     Ok((out, truth::report(inputs, stats)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_file_tracks_position_and_length_like_a_file() {
+        let mut d = NoFile::default();
+        d.write_all(&[0; 10]).unwrap();
+        assert_eq!(d.seek(SeekFrom::Start(4)).unwrap(), 4);
+        d.write_all(&[0; 2]).unwrap();
+        assert_eq!(d.stream_position().unwrap(), 6);
+        assert_eq!(d.seek(SeekFrom::End(0)).unwrap(), 10);
+        assert_eq!(d.seek(SeekFrom::Current(-3)).unwrap(), 7);
+        assert!(d.seek(SeekFrom::Current(-8)).is_err());
+    }
 }

@@ -7,6 +7,7 @@
 
 use accalign_core::frames::{Body, Vector, flu_to_frd};
 use accalign_core::motion::DTerms;
+use accalign_core::names::Named;
 use accalign_core::sensor::TriadErrors;
 use serde::Serialize;
 

@@ -1,4 +1,4 @@
-//! The simulated log as MCAP (zstd chunks, summary and indexes), and atomic file output.
+//! The simulated log as MCAP (zstd chunks, summary and indexes), written by [`crate::output`].
 //!
 //! | format | topic | schema | content |
 //! | --- | --- | --- | --- |
@@ -15,12 +15,10 @@
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::fs::File;
 use std::io::{Seek, Write};
-use std::path::{Path, PathBuf};
 
 use accalign_core::frames::{Body, Enu, Flu, Ned, Rotation, Vector, enu_to_ned, flu_to_frd};
-use mcap::records::{MessageHeader, Metadata};
+use accalign_core::names::Named;
 use mcap::{Attachment, Compression, WriteOptions};
 
 use crate::error::{Error, Result};
@@ -30,7 +28,8 @@ use crate::msg::ros::{
     Header, Imu, NavSatFix, NavSatStatus, Quaternion, QuaternionStamped, RosMessage, Time, Twist,
     TwistStamped, Vector3,
 };
-use crate::schemas;
+use crate::output::channels::{json_channel, metadata, ros_channel};
+use crate::output::{McapOutput, Sequence, Target, write_error};
 
 use super::scenario::GnssNoise;
 use super::sensor::{GnssReading, ImuReading};
@@ -56,7 +55,7 @@ pub const WORLD_FRAME_ID: &str = "enu";
 pub const METADATA_NAME: &str = "accalign.simulate";
 
 /// The message format of the log.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Format {
     /// ROS 2 messages (CDR, ros2msg schemas), profile `ros2`.
     #[default]
@@ -65,15 +64,7 @@ pub enum Format {
     Json,
 }
 
-impl Format {
-    /// `"ros2"` or `"json"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Format::Ros2 => "ros2",
-            Format::Json => "json",
-        }
-    }
-}
+accalign_core::named!(Format, "log format", [(Ros2, "ros2"), (Json, "json")]);
 
 /// What the log's metadata record and attachment say about its origin.
 #[derive(Clone, Debug)]
@@ -107,10 +98,6 @@ struct Channels {
     nav: u16,
 }
 
-fn mcap_error(e: mcap::McapError) -> Error {
-    Error::cant_create(format!("writing MCAP: {e}"))
-}
-
 fn encode_error(e: EncodeError) -> Error {
     Error::internal(format!("encoding a message: {e}"))
 }
@@ -135,8 +122,8 @@ pub fn ros_orientation(c_bn: &Rotation<Body, Ned>) -> Rotation<Flu, Enu> {
 }
 
 /// A streaming MCAP writer of simulated messages.
-pub struct LogWriter<W: Write + Seek> {
-    mcap: mcap::Writer<W>,
+pub struct LogWriter<W> {
+    out: McapOutput<W>,
     format: Format,
     ch: Channels,
     sequence: Vec<u32>,
@@ -146,7 +133,7 @@ pub struct LogWriter<W: Write + Seek> {
     fix_covariance_type: u8,
 }
 
-impl<W: Write + Seek> LogWriter<W> {
+impl<W: Write + Seek + Send + 'static> LogWriter<W> {
     /// Starts the file: header, schemas, channels, metadata and the scenario attachment.
     pub fn new(w: W, format: Format, info: &LogInfo<'_>) -> Result<Self> {
         let profile = if format == Format::Ros2 { "ros2" } else { "" };
@@ -156,7 +143,7 @@ impl<W: Write + Seek> LogWriter<W> {
             .profile(profile)
             .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
             .create(w)
-            .map_err(mcap_error)?;
+            .map_err(write_error)?;
         write_provenance(&mut mcap, format, info)?;
         let ch = match format {
             Format::Ros2 => ros_channels(&mut mcap)?,
@@ -187,7 +174,7 @@ impl<W: Write + Seek> LogWriter<W> {
             info.gnss.vertical_sigma_m.powi(2),
         );
         Ok(Self {
-            mcap,
+            out: McapOutput::start(mcap)?,
             format,
             ch,
             sequence: vec![0; 8],
@@ -206,15 +193,12 @@ impl<W: Write + Seek> LogWriter<W> {
         }
         let sequence = self.sequence[slot];
         self.sequence[slot] = sequence.wrapping_add(1);
-        let header = MessageHeader {
-            channel_id,
-            sequence,
-            log_time: t_ns,
-            publish_time: t_ns,
-        };
-        self.mcap
-            .write_to_known_channel(&header, data)
-            .map_err(mcap_error)
+        self.out.put(
+            Target::Output(channel_id),
+            Sequence::Given(sequence),
+            (t_ns, t_ns),
+            data,
+        )
     }
 
     /// One IMU message at `t_ns` (ns since the epoch), vectors converted FRD → FLU.
@@ -318,10 +302,9 @@ impl<W: Write + Seek> LogWriter<W> {
         self.put(self.ch.nav, t_ns, &data)
     }
 
-    /// Writes the summary and footer and hands back the sink.
-    pub fn finish(mut self) -> Result<W> {
-        self.mcap.finish().map_err(mcap_error)?;
-        Ok(self.mcap.into_inner())
+    /// Writes the summary and footer and hands back the sink, flushed.
+    pub fn finish(self) -> Result<W> {
+        self.out.finish()
     }
 }
 
@@ -330,7 +313,7 @@ fn write_provenance<W: Write + Seek>(
     format: Format,
     info: &LogInfo<'_>,
 ) -> Result<()> {
-    let metadata = BTreeMap::from([
+    let entries = BTreeMap::from([
         (
             "accalign_version".to_owned(),
             env!("CARGO_PKG_VERSION").to_owned(),
@@ -341,11 +324,7 @@ fn write_provenance<W: Write + Seek>(
         ("seed".to_owned(), info.seed.to_string()),
         ("truth_file".to_owned(), info.truth_file.to_owned()),
     ]);
-    mcap.write_metadata(&Metadata {
-        name: METADATA_NAME.to_owned(),
-        metadata,
-    })
-    .map_err(mcap_error)?;
+    metadata(mcap, METADATA_NAME, entries)?;
     mcap.attach(&Attachment {
         log_time: info.start_time_ns,
         create_time: info.start_time_ns,
@@ -353,19 +332,7 @@ fn write_provenance<W: Write + Seek>(
         media_type: "application/toml".to_owned(),
         data: Cow::Borrowed(info.scenario_text.as_bytes()),
     })
-    .map_err(mcap_error)
-}
-
-fn ros_channel<M: RosMessage, W: Write + Seek>(
-    mcap: &mut mcap::Writer<W>,
-    topic: &str,
-) -> Result<u16> {
-    let schema = mcap
-        .add_schema(M::TYPE_NAME, "ros2msg", M::SCHEMA_TEXT.as_bytes())
-        .map_err(mcap_error)?;
-    let meta = BTreeMap::from([("offered_qos_profiles".to_owned(), String::new())]);
-    mcap.add_channel(schema, topic, "cdr", &meta)
-        .map_err(mcap_error)
+    .map_err(write_error)
 }
 
 fn ros_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>) -> Result<Channels> {
@@ -378,100 +345,10 @@ fn ros_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>) -> Result<Channels>
     })
 }
 
-fn json_channel<M: JsonMessage, W: Write + Seek>(
-    mcap: &mut mcap::Writer<W>,
-    topic: &str,
-) -> Result<u16> {
-    let doc = M::SCHEMA;
-    let schema = mcap
-        .add_schema(doc.name, schemas::SCHEMA_ENCODING, doc.text.as_bytes())
-        .map_err(mcap_error)?;
-    mcap.add_channel(schema, topic, schemas::MESSAGE_ENCODING, &BTreeMap::new())
-        .map_err(mcap_error)
-}
-
 fn json_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>) -> Result<Channels> {
     Ok(Channels {
-        imu: json_channel::<JsonImu, W>(mcap, IMU_TOPIC)?,
-        nav: json_channel::<JsonNavState, W>(mcap, NAV_TOPIC)?,
+        imu: json_channel(mcap, JsonImu::SCHEMA, IMU_TOPIC)?,
+        nav: json_channel(mcap, JsonNavState::SCHEMA, NAV_TOPIC)?,
         ..Channels::default()
     })
-}
-
-// ---------------------------------------------------------------------------------------------
-// Atomic output
-// ---------------------------------------------------------------------------------------------
-
-/// A file written to a temporary name in its target's folder and renamed over the target only
-/// by [`AtomicOutput::commit`]; dropped uncommitted, the temporary file is removed.
-pub struct AtomicOutput {
-    temp: tempfile::NamedTempFile,
-    target: PathBuf,
-}
-
-impl AtomicOutput {
-    /// Fails with exit 73 if `target` exists and `force` is false, or if no temporary file can
-    /// be created beside it.
-    pub fn create(target: &Path, force: bool) -> Result<Self> {
-        if !force && target.exists() {
-            return Err(Error::cant_create(format!(
-                "{}: exists (use --force to overwrite)",
-                target.display()
-            )));
-        }
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let prefix = format!(".{name}.");
-        let mut builder = tempfile::Builder::new();
-        builder.prefix(&prefix).suffix(".tmp");
-        // tempfile creates 0600 files; an output log is an ordinary, readable file.
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o644));
-        }
-        let temp = builder.tempfile_in(dir).map_err(|e| {
-            Error::cant_create(format!(
-                "{}: cannot create a temporary file in {}: {e}",
-                target.display(),
-                dir.display()
-            ))
-        })?;
-        Ok(Self {
-            temp,
-            target: target.to_owned(),
-        })
-    }
-
-    /// The temporary file, to write into.
-    pub fn file(&self) -> &File {
-        self.temp.as_file()
-    }
-
-    /// The final path.
-    pub fn target(&self) -> &Path {
-        &self.target
-    }
-
-    /// Flushes to disk and renames over the target (replacing it only when `force`).
-    pub fn commit(self, force: bool) -> Result<()> {
-        let fail = |e: &dyn std::fmt::Display| {
-            Error::cant_create(format!("{}: {e}", self.target.display()))
-        };
-        self.temp.as_file().sync_all().map_err(|e| fail(&e))?;
-        let target = self.target.clone();
-        let done = if force {
-            self.temp.persist(&target)
-        } else {
-            self.temp.persist_noclobber(&target)
-        };
-        done.map(|_| ())
-            .map_err(|e| Error::cant_create(format!("{}: {}", target.display(), e.error)))
-    }
 }

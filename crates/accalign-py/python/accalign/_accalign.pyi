@@ -54,6 +54,11 @@ __all__ = [
     "worst_case_sensitivities",
     "__version__",
     "PARAMETERS",
+    "GRAVITY_MODELS",
+    "D_MODELS",
+    "HEIGHT_TERMS",
+    "PLATFORMS",
+    "LOG_FORMATS",
     "COMPENSATED_FIELDS",
     "ROTATION_TOL",
 ]
@@ -61,6 +66,12 @@ __all__ = [
 __version__: Final[str]
 #: Navigation parameters of theory §8, in the core's order.
 PARAMETERS: Final[List[str]]
+#: The names of the core's choices (``accalign_core::names``), the default first.
+GRAVITY_MODELS: Final[List[str]]
+D_MODELS: Final[List[str]]
+HEIGHT_TERMS: Final[List[str]]
+PLATFORMS: Final[List[str]]
+LOG_FORMATS: Final[List[str]]
 #: ``(key, width)`` of the values of one compensated row, in order (27 values).
 COMPENSATED_FIELDS: Final[List[Tuple[str, int]]]
 #: Tolerance of the attitude checks: ``max|CᵀC − I|`` and ``| |q| − 1 |``.
@@ -219,40 +230,43 @@ _Path = Union[str, PathLike[str]]
 
 def replay(
     path: _Path,
-    output: Optional[_Path],
-    force: bool,
-    copy_input: bool,
-    position: Optional[Tuple[float, float, float]],
-    imu_topic: Optional[str],
-    fix_topic: Optional[str],
-    velocity_topic: Optional[str],
-    attitude_topic: Optional[str],
-    platform: str,
-    window_s: float,
-    gap_limit_s: float,
-    max_bias: float,
-    max_misalignment_deg: float,
-    scale_factors: bool,
-    mounting_deg: Optional[Tuple[float, float, float]],
-    alignment_period_s: float,
-    gravity_model: str,
-    d_model: str,
+    *,
+    output: Optional[_Path] = None,
+    force: bool = False,
+    copy_input: bool = True,
+    position: Optional[Tuple[float, float, float]] = None,
+    imu_topic: Optional[str] = None,
+    fix_topic: Optional[str] = None,
+    velocity_topic: Optional[str] = None,
+    attitude_topic: Optional[str] = None,
+    platform: str = "ned",
+    window_s: float = 2.0,
+    gap_limit_s: float = 1.0,
+    max_bias: float = 0.5,
+    max_misalignment_deg: float = 5.0,
+    scale_factors: bool = False,
+    mounting_deg: Optional[Tuple[float, float, float]] = None,
+    alignment_period_s: float = 1.0,
+    gravity_model: str = "closed_form",
+    d_model: str = "exact",
 ) -> Tuple[Dict[str, Any], str]:
-    """``accalign replay`` of the log ``path`` (its flags; ``position`` deg, deg, m; ``window_s``,
-    ``gap_limit_s``, ``alignment_period_s`` s; ``max_bias`` m/s²; ``max_misalignment_deg`` and
-    ``mounting_deg`` degrees) → (the per-sample arrays and ``"alignment"`` of
-    ``accalign.replay``, the summary as JSON text); writes ``output`` as the CLI does. GIL
-    released; errors by the CLI's exit class (``accalign._io``)."""
+    """``accalign replay`` of the log ``path`` with the options of ``ReplayOptions`` by
+    keyword (``position`` deg, deg, m; ``window_s``, ``gap_limit_s``, ``alignment_period_s``
+    s; ``max_bias`` m/s²; ``max_misalignment_deg`` and ``mounting_deg`` degrees) → (the
+    per-sample arrays and ``"alignment"`` of ``accalign.replay``, the summary as JSON text);
+    writes ``output`` as the CLI does. GIL released; errors by the CLI's exit class
+    (``accalign._io``)."""
 
 def simulate(
-    scenario_path: Optional[_Path],
-    scenario_text: Optional[str],
-    output: Optional[_Path],
-    truth: Optional[_Path],
-    seed: Optional[int],
-    format: str,
-    force: bool,
+    *,
+    scenario_path: Optional[_Path] = None,
+    scenario_text: Optional[str] = None,
+    output: Optional[_Path] = None,
+    truth: Optional[_Path] = None,
+    seed: Optional[int] = None,
+    format: str = "ros2",
+    force: bool = False,
 ) -> Tuple[Dict[str, Any], str]:
     """``accalign simulate`` of the scenario file or TOML text → (the arrays of
     ``accalign.simulate``, the truth report as JSON text); writes ``output`` (and the truth
-    JSON) as the CLI does. ``format``: "ros2" | "json". GIL released."""
+    JSON) as the CLI does. ``format``: one of ``LOG_FORMATS``. GIL released."""

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Tuple
 
 from . import _accalign as _native
 from ._args import pack
@@ -27,7 +27,7 @@ ELLIPSOIDS = ("WGS84", "GRS80")
 #: ``"closed_form"`` — exact closed form at any height h ≥ 0 (physical, default);
 #: ``"paper_eq8"`` — Somigliana plus the paper's height term exact in eq. (8);
 #: ``"paper_eq9"`` — Somigliana plus the paper's linear height term of eq. (9).
-GRAVITY_MODELS = ("closed_form", "paper_eq8", "paper_eq9")
+GRAVITY_MODELS: Tuple[str, ...] = tuple(_native.GRAVITY_MODELS)
 
 
 class Radii(NamedTuple):

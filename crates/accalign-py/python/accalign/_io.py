@@ -35,18 +35,18 @@ from typing import Any, Dict, Optional, Sequence, Tuple, Union
 from . import _accalign as _native
 from ._accalign import ChannelError
 from ._args import check_choice
+from ._gravity import GRAVITY_MODELS
+from ._motion import D_MODELS
 
 __all__ = ["ChannelError", "PLATFORMS", "LOG_FORMATS", "replay", "simulate"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
 #: Platform assumptions of :func:`replay` when the log has no attitude source.
-PLATFORMS: Tuple[str, ...] = ("ned", "track")
+PLATFORMS: Tuple[str, ...] = tuple(_native.PLATFORMS)
 #: Message formats of :func:`simulate`'s MCAP.
-LOG_FORMATS: Tuple[str, ...] = ("ros2", "json")
+LOG_FORMATS: Tuple[str, ...] = tuple(_native.LOG_FORMATS)
 
-_GRAVITY_MODELS = ("closed_form", "paper_eq8", "paper_eq9")
-_D_MODELS = ("exact", "harlan", "paper_spherical", "paper_geocentric")
 
 
 def _path(name: str, value: Any) -> str:
@@ -225,28 +225,27 @@ def replay(
     TypeError
         An argument of the wrong type.
     """
-    args = (
+    arrays, summary = _native.replay(
         _path("path", path),
-        _optional_path("output", output),
-        _flag("force", force),
-        _flag("copy_input", copy_input),
-        _triple("position", position, "(lat_deg, lon_deg, h_m)"),
-        _topic("imu_topic", imu_topic),
-        _topic("fix_topic", fix_topic),
-        _topic("velocity_topic", velocity_topic),
-        _topic("attitude_topic", attitude_topic),
-        check_choice("platform", platform, PLATFORMS),
-        _positive("window_s", window_s),
-        _positive("gap_limit_s", gap_limit_s),
-        _positive("max_bias", max_bias),
-        _positive("max_misalignment_deg", max_misalignment_deg),
-        _flag("scale_factors", scale_factors),
-        _triple("mounting_deg", mounting_deg, "(roll, pitch, yaw) in degrees"),
-        _positive("alignment_period_s", alignment_period_s),
-        check_choice("gravity_model", gravity_model, _GRAVITY_MODELS),
-        check_choice("d_model", d_model, _D_MODELS),
+        output=_optional_path("output", output),
+        force=_flag("force", force),
+        copy_input=_flag("copy_input", copy_input),
+        position=_triple("position", position, "(lat_deg, lon_deg, h_m)"),
+        imu_topic=_topic("imu_topic", imu_topic),
+        fix_topic=_topic("fix_topic", fix_topic),
+        velocity_topic=_topic("velocity_topic", velocity_topic),
+        attitude_topic=_topic("attitude_topic", attitude_topic),
+        platform=check_choice("platform", platform, PLATFORMS),
+        window_s=_positive("window_s", window_s),
+        gap_limit_s=_positive("gap_limit_s", gap_limit_s),
+        max_bias=_positive("max_bias", max_bias),
+        max_misalignment_deg=_positive("max_misalignment_deg", max_misalignment_deg),
+        scale_factors=_flag("scale_factors", scale_factors),
+        mounting_deg=_triple("mounting_deg", mounting_deg, "(roll, pitch, yaw) in degrees"),
+        alignment_period_s=_positive("alignment_period_s", alignment_period_s),
+        gravity_model=check_choice("gravity_model", gravity_model, GRAVITY_MODELS),
+        d_model=check_choice("d_model", d_model, D_MODELS),
     )
-    arrays, summary = _native.replay(*args)
     arrays["summary"] = json.loads(summary)
     return arrays
 
@@ -350,7 +349,13 @@ def simulate(
             raise ValueError(f"seed must be in [0, 2**64), got {seed}")
     fmt = check_choice("format", format, LOG_FORMATS)
     arrays, report = _native.simulate(
-        scenario_path, scenario_text, out, truth_path, seed, fmt, _flag("force", force)
+        scenario_path=scenario_path,
+        scenario_text=scenario_text,
+        output=out,
+        truth=truth_path,
+        seed=seed,
+        format=fmt,
+        force=_flag("force", force),
     )
     arrays["truth"] = json.loads(report)
     return arrays

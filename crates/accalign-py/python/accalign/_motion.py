@@ -4,7 +4,7 @@ specific force (core module ``motion``; theory §5, §6; conventions §1)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping, NamedTuple, Optional, Union
+from typing import Any, Mapping, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
 
@@ -34,7 +34,7 @@ __all__ = [
 #: r0 = a (1 − f sin²φ);
 #: ``"paper_geocentric"`` — the paper's geocentric formulas with exact geocentric coordinates
 #: (equal to ``"exact"`` up to rounding; singular at the poles, where its D2 is meaningless).
-D_MODELS = ("exact", "harlan", "paper_spherical", "paper_geocentric")
+D_MODELS: Tuple[str, ...] = tuple(_native.D_MODELS)
 
 #: Eötvös corrections of :func:`eotvos` (theory §6.3): ``"exact"``, ``"harlan"``,
 #: ``"classic"`` (spherical, ``2 Ω V_E cos φ + V²/R``).
