@@ -11,6 +11,7 @@
 //! output messages per second, and the ratio of each replay's time to the floor's in the same
 //! round (median over `ACCALIGN_BENCH_ROUNDS`, default 3). `ACCALIGN_BENCH_SUMMARY_ONLY=1`
 //! skips criterion.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::fs::File;
 use std::hint::black_box;

@@ -5,6 +5,7 @@
 //! Run: `cargo bench -p accalign-cli --bench simulate`. Target: under 10 s on the project's
 //! 2-core machine. Prints the time of the trajectory alone (planning, RK4 integration, true
 //! readings) and of the whole run (plus sensor models, CDR encoding, zstd, file).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::fs::File;
 use std::io::BufWriter;

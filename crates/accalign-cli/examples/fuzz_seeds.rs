@@ -2,6 +2,7 @@
 //! `DIR/<target>/seed-<n>`, the corpus layout of cargo-fuzz.
 //!
 //! Usage: `cargo run -p accalign-cli --example fuzz_seeds -- DIR` (scripts/fuzz-smoke).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::path::PathBuf;
 

@@ -7,7 +7,8 @@
 
 use accalign_core::WGS84;
 use accalign_core::frames::{Body, Vector};
-use accalign_core::gravity::{normal_gravity_free_air_2nd_order_mps2, normal_gravity_mps2};
+use accalign_core::gravity::{MPS2_TO_MGAL, normal_gravity_any_height_mps2};
+use accalign_core::vertical::level_body;
 
 use crate::msg::sample::GeoPosition;
 
@@ -21,14 +22,10 @@ pub const ASSUMED_POSITION: GeoPosition = GeoPosition {
     h_m: 0.0,
 };
 
-/// WGS-84 normal gravity (m/s²) at `p`: the closed form above the ellipsoid, the second-order
-/// free-air formula below it (where the closed form is outside its domain).
+/// WGS-84 normal gravity (m/s²) at `p`, also below the ellipsoid
+/// ([`normal_gravity_any_height_mps2`]).
 pub fn normal_gravity_at(p: &GeoPosition) -> f64 {
-    if p.h_m >= 0.0 {
-        normal_gravity_mps2(&WGS84, p.lat_rad, p.h_m)
-    } else {
-        normal_gravity_free_air_2nd_order_mps2(&WGS84, p.lat_rad, p.h_m)
-    }
+    normal_gravity_any_height_mps2(&WGS84, p.lat_rad, p.h_m)
 }
 
 /// `|f|` at rest against normal gravity.
@@ -54,7 +51,7 @@ impl GravityComparison {
 
     /// Difference in mGal (1 mGal = 1e-5 m/s²).
     pub fn diff_mgal(&self) -> f64 {
-        (self.f_norm_mps2 - self.gamma_mps2) * 1e5
+        (self.f_norm_mps2 - self.gamma_mps2) * MPS2_TO_MGAL
     }
 
     /// True when the difference exceeds [`RELATIVE_TOLERANCE`].
@@ -77,15 +74,9 @@ impl GravityComparison {
 }
 
 /// Angle (rad) between the mean specific force and body up (FRD −z); at rest on a level mount
-/// it is the tilt of the triad.
+/// it is the tilt of the triad ([`level_body`]).
 pub fn tilt_from_up_rad(mean_f_frd: &Vector<Body>) -> f64 {
-    let up = Vector::<Body>::new(0.0, 0.0, -1.0);
-    let n = mean_f_frd.norm();
-    if n == 0.0 {
-        0.0
-    } else {
-        (mean_f_frd.dot(&up) / n).clamp(-1.0, 1.0).acos()
-    }
+    level_body(mean_f_frd).tilt_rad
 }
 
 /// A warning when the static specific force points into the lower hemisphere of the body.

@@ -1,9 +1,12 @@
 //! # accalign-cli
 //!
 //! The `accalign` command-line tool as a library: MCAP input (ROS 2 CDR and JSON decoders,
-//! channel-role detection, a time-ordered stream of frame-typed samples), the static-interval
-//! detector, and the `inspect` command. The binary (`src/main.rs`) only parses the command line,
-//! calls [`run`] and maps the error to an exit code.
+//! channel-role detection, a time-ordered stream of frame-typed samples), the replay engine
+//! and its estimator, the simulator, calibration from static poses, the error budgets, and
+//! everything the tool writes. [`replay`] and [`simulate`] are the library API (the Python
+//! package calls them); [`commands`] only maps the command line's flags onto them. The binary
+//! (`src/main.rs`) only parses the command line, calls [`run`] and maps the error to an exit
+//! code.
 //!
 //! | module | content |
 //! | --- | --- |

@@ -18,11 +18,7 @@
 use std::f64::consts::PI;
 use std::fmt;
 
-/// Standard gravity g0 (m/s²): the `g` of `g`, `mg`, `ug` (CGPM 1901).
-pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
-
-/// 1 mGal in m/s².
-pub const MGAL_MPS2: f64 = 1e-5;
+pub use accalign_core::gravity::{MGAL_MPS2, STANDARD_GRAVITY_MPS2};
 
 /// The kind of a quantity.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,5 +1,6 @@
 //! Bad inputs: each gives its exit code (conventions §6), exactly one `error:` line on stderr, and
 //! no panic.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! `accalign budget triad|motion|horizontal` against the paper's numbers (theory §4, §7, §8),
 //! the optimal allocation's guarantees, and the unit parser's errors.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! refusal of a multi-position calibration from one pose), simulated multi-position sessions
 //! (CSV written here from a known `TriadErrors`, and an MCAP from `accalign simulate`) recovered
 //! within 3 sigma, degenerate pose sets refused, the calibration applied to an MCAP.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -3,6 +3,7 @@
 //! the binary. Every run must end within a time bound with exit 0, 3 or 65; a failing run with
 //! exactly one `error:` line on stderr and nothing at the output path (no temporary file
 //! either); no run may panic.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! that overruns its chunk (mcap 0.26's own streaming reader underflows there), and a small
 //! deterministic mutation run — every outcome is an exit code with one `error:` line, never a
 //! panic.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

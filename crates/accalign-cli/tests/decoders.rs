@@ -1,6 +1,7 @@
 //! Sans-io decoders and encoders: hand-checked byte layouts (conventions §8), round trips, both
 //! endiannesses, rejection of XCDR2 and of hostile length fields, and the ENU/FLU → NED/FRD
 //! boundary.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_cli::msg::cdr::{self, Endianness};
 use accalign_cli::msg::json::{Axes, JsonImu, JsonMessage, JsonTime, LocationFix, NavState, Ned3};

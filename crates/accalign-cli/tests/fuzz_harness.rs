@@ -2,6 +2,7 @@
 //! mutated seeds (bytes set, cut, inserted, removed) and plain random bytes. A panic fails the
 //! test; a rejected input must carry the exit class of malformed data (65) or, for a log, of a
 //! missing channel (3). `fuzz/` runs the same entry points under libFuzzer.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_cli::fuzzing::{Target, decode_message, replay_bytes};
 use accalign_cli::msg::kind::MessageKind;

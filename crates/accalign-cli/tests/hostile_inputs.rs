@@ -4,6 +4,7 @@
 //! the binary under a 1 GiB address-space limit and a time bound: the run ends with a
 //! documented exit code, one `error:` line when it fails, nothing left at the output path, and
 //! no 4 GiB allocation (which the limit would turn into an abort).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

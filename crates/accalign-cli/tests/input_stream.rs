@@ -1,6 +1,7 @@
 //! The input layer: indexed and linear reading give the same time-ordered stream, the linear
 //! fallback reorders within its window, and the counters see out-of-order, duplicate and gap
 //! events and rejections.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

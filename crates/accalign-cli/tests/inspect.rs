@@ -1,4 +1,5 @@
 //! `accalign inspect` on the real logs and on small fixtures.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -2,6 +2,7 @@
 //! at the output path and the input byte-identical. SIGINT also removes the temporary file and
 //! exits 130; after SIGKILL only the hidden temporary file (`.NAME.*.tmp`) can remain beside the
 //! target, and the next run writes the target normally.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

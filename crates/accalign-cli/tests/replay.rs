@@ -1,5 +1,6 @@
 //! `accalign replay` end to end: the real Jackal log with `--position`, the 94-topic
 //! conformance bag, and bad inputs (exit code, one `error:` line, no output left behind).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! Replay of simulated flights with known truth (issue: replay test (a)): the bias and
 //! misalignment estimates are within their reported 3-sigma of the truth, the tilt angles
 //! within 0.005°, and the compensated output matches −C_n^b g^n within the noise.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

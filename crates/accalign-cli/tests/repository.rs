@@ -1,6 +1,7 @@
 //! The repository stands on its own: no test or script reads a path outside it, and every
 //! "theory §N" / "conventions §N" citation in the code names a section that exists in
 //! `docs/theory.md` / `docs/conventions.md`.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::collections::BTreeSet;
 use std::fs;

@@ -3,6 +3,7 @@
 //! exit codes of bad scenarios.
 //!
 //! Run with `--nocapture` to see the per-segment-type error table of the inertial check.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::collections::BTreeMap;
 use std::io::Cursor;

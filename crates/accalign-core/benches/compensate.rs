@@ -14,6 +14,7 @@
 //! ns per sample and the median ratio to the floor as `RESULT` lines, read by `bench/run.sh`.
 //! `ACCALIGN_BENCH_ROUNDS` sets the rounds (default 15); `ACCALIGN_BENCH_SUMMARY_ONLY=1`
 //! skips criterion.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::hint::black_box;
 use std::rc::Rc;

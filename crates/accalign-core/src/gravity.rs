@@ -9,6 +9,11 @@ use crate::math::{abs, atan2, cos, sin, sqrt};
 /// One milligal in m/s² (1 mGal = 1e-5 m/s²), the unit of gravimetry (conventions §2).
 pub const MGAL_MPS2: f64 = 1e-5;
 
+/// mGal per m/s², exactly 1e5: multiplying by it is correctly rounded, while `1.0 /
+/// MGAL_MPS2` is not exactly 1e5 in binary (so `x * MPS2_TO_MGAL` and `x / MGAL_MPS2` can
+/// differ in the last bit; each report keeps the one it was written with).
+pub const MPS2_TO_MGAL: f64 = 1e5;
+
 /// Standard gravity g0 = 9.80665 m/s² (CGPM 1901), the unit `g` of accelerometer
 /// specifications (1 mg = 9.80665e-3 m/s²; conventions §2).
 pub const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
@@ -161,6 +166,31 @@ pub fn normal_gravity_free_air_2nd_order_mps2(ell: &Ellipsoid, lat_rad: f64, h_m
     let s2 = sin(lat_rad) * sin(lat_rad);
     somigliana_mps2(ell, lat_rad)
         * (1.0 - 2.0 / a * (1.0 + f + m - 2.0 * f * s2) * h_m + 3.0 * h_m * h_m / (a * a))
+}
+
+/// Normal gravity at any height (m/s²): [`normal_gravity_mps2`] (the closed form) at and
+/// above the ellipsoid, [`normal_gravity_free_air_2nd_order_mps2`] below it, where the closed
+/// form is outside its domain (theory §6.2a). The policy `inspect` and `calibrate` follow for
+/// logs recorded below the ellipsoid (the Dead Sea, mines, a wrong datum).
+///
+/// # Examples
+///
+/// ```
+/// use accalign_core::earth::WGS84;
+/// use accalign_core::gravity::{normal_gravity_any_height_mps2, normal_gravity_mps2};
+///
+/// let lat = 31.5f64.to_radians();
+/// assert_eq!(normal_gravity_any_height_mps2(&WGS84, lat, 10.0), normal_gravity_mps2(&WGS84, lat, 10.0));
+/// // 430 m below the ellipsoid gravity is larger by ≈ 0.3086 mGal/m × 430 m ≈ 133 mGal.
+/// let below = normal_gravity_any_height_mps2(&WGS84, lat, -430.0) - normal_gravity_mps2(&WGS84, lat, 0.0);
+/// assert!((below / 1e-5 - 132.8).abs() < 0.5, "{}", below / 1e-5);
+/// ```
+pub fn normal_gravity_any_height_mps2(ell: &Ellipsoid, lat_rad: f64, h_m: f64) -> f64 {
+    if h_m >= 0.0 {
+        normal_gravity_mps2(ell, lat_rad, h_m)
+    } else {
+        normal_gravity_free_air_2nd_order_mps2(ell, lat_rad, h_m)
+    }
 }
 
 /// Gravitation (mass attraction only) at the ellipsoid surface below the point (m/s²):

@@ -20,6 +20,12 @@ pub fn atan2(y: f64, x: f64) -> f64 {
     <f64 as RealField>::atan2(y, x)
 }
 
+/// `sqrt(x² + y²)` without undue overflow.
+#[inline]
+pub fn hypot(x: f64, y: f64) -> f64 {
+    <f64 as ComplexField>::hypot(x, y)
+}
+
 /// `x` raised to the power `p`.
 #[inline]
 pub fn powf(x: f64, p: f64) -> f64 {

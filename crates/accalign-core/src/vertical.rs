@@ -6,9 +6,9 @@
 //! components). Only the horizontal specific force `(γζ + D1, γη + D2)` tilts `f`; the
 //! vertical motion term D changes `|f|` but not its direction (theory §3).
 
-use crate::frames::{Frame, Ned, Vector};
+use crate::frames::{Body, Frame, Ned, Vector};
 use crate::gravity::Deflection;
-use crate::math::{abs, acos, atan2, sin, sqrt};
+use crate::math::{abs, acos, atan2, hypot, sin, sqrt};
 use crate::motion::DTerms;
 use crate::sensor::InvalidInput;
 
@@ -293,4 +293,51 @@ pub fn max_tilt_great_circle_rad(
 /// the quantity that tilts the apparent vertical and makes Γ (theory §3, §7).
 pub fn horizontal_specific_force_mps2(f: &Vector<Ned>) -> f64 {
     sqrt(f.north() * f.north() + f.east() * f.east())
+}
+
+/// The static leveling of a triad at rest (theory §3): from its mean specific force in body
+/// FRD, the tilt of the apparent vertical from the body's up axis and the roll and pitch that
+/// level the body (3-2-1 angles of `C_b^n` with yaw 0). `inspect`, `calibrate` and the replay's
+/// checks use it alike.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Leveling {
+    /// Angle between the mean specific force and body up (FRD −z), rad in [0, π]; 0 for a zero
+    /// force. Above π/2 the triad is upside down.
+    pub tilt_rad: f64,
+    /// Roll `atan2(−f_y, −f_z)` (rad).
+    pub roll_rad: f64,
+    /// Pitch `atan2(f_x, sqrt(f_y² + f_z²))` (rad).
+    pub pitch_rad: f64,
+}
+
+/// [`Leveling`] of the mean specific force `f` (m/s², body FRD).
+///
+/// # Examples
+///
+/// A triad pitched up by 10° at rest reads `f = g (sin 10°, 0, −cos 10°)`:
+///
+/// ```
+/// use accalign_core::frames::Vector;
+/// use accalign_core::vertical::level_body;
+/// use approx::assert_relative_eq;
+///
+/// let p = 10f64.to_radians();
+/// let l = level_body(&Vector::new(9.8 * p.sin(), 0.0, -9.8 * p.cos()));
+/// assert_relative_eq!(l.pitch_rad, p, max_relative = 1e-15);
+/// assert_relative_eq!(l.tilt_rad, p, max_relative = 1e-14);
+/// assert_eq!(l.roll_rad, 0.0);
+/// ```
+pub fn level_body(f: &Vector<Body>) -> Leveling {
+    let up = Vector::<Body>::new(0.0, 0.0, -1.0);
+    let n = f.norm();
+    let tilt_rad = if n == 0.0 {
+        0.0
+    } else {
+        acos((f.dot(&up) / n).clamp(-1.0, 1.0))
+    };
+    Leveling {
+        tilt_rad,
+        roll_rad: atan2(-f.y(), -f.z()),
+        pitch_rad: atan2(f.x(), hypot(f.y(), f.z())),
+    }
 }

@@ -1,5 +1,6 @@
 //! The alignment estimator recovers known bias and misalignment from synthetic readings
 //! (conventions §3, §5), within its own 3-sigma, and flags what the motion cannot observe.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_core::alignment::{AlignmentAccumulator, AlignmentBounds, StateSelection};
 use accalign_core::frames::{Body, Ned, Rotation, Vector};

@@ -1,5 +1,6 @@
 //! Allowed navigation-parameter errors for an allowed |δD| (theory §8) against the spec's
 //! `D_sensitivities[].allowed_errors_*` and the §8 table.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

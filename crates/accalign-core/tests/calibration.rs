@@ -1,5 +1,6 @@
 //! Two-position calibration and null orientation (theory §2) against every entry of JSON
 //! `two_position_calibration`.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

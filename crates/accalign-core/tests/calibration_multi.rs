@@ -1,6 +1,7 @@
 //! Multi-position calibration (conventions §3): a simulated session — a known `TriadErrors`
 //! applied to gravity at well-spread poses, with noise — is recovered within 3 sigma; too few
 //! or too alike poses are refused; bounds hold; both gauges fit.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_core::calibration_multi::{
     CalibrationBounds, MultiPositionError, MultiPositionOptions, OffDiagonal, Pose,

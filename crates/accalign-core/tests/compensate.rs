@@ -1,5 +1,6 @@
 //! The streaming compensator against the spec's `specific_force_vector` cases (theory §9
 //! conclusion 4) and closed-form identities of conventions §1, at random attitudes.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,4 +1,5 @@
 //! The motion term D^n against every `D_terms` case of the spec (theory §6.5).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,4 +1,5 @@
 //! Normal gravity and the paper's height terms against `height_terms` (theory §6.2, §6.2a).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

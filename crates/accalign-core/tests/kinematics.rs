@@ -1,5 +1,6 @@
 //! Geodetic-rate kinematics (theory §6.1, conventions §1): the spec's derived φ̇, λ̇, φ̈, λ̈ of
 //! every D_terms case rebuild the same navigation state, hence the same D terms.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The motion-term models of theory §5.7 and §6.3–6.4 and the Eötvös corrections against every
 //! `D_terms` case of the spec.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,6 +1,7 @@
 //! The optimal (weighted log-utility) allocation of theory §8, solved with clarabel's cones:
 //! it meets its constraint, reduces to the closed-form weighted rule at one operating point,
 //! and is never worse in its objective than the equal allocations.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_core::WGS84;
 use accalign_core::budget::allocation::{Envelope, GridRange, Rule, allocate};

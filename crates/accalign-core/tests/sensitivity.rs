@@ -1,5 +1,6 @@
 //! Analytic sensitivities of D, D1, D2 (theory §8) against the spec's `D_sensitivities` and
 //! `D1_D2_sensitivities`, and against central finite differences of the D functions.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

@@ -1,5 +1,6 @@
 //! The single-axis instrument (theory §1, JSON `single_axis_model`) and the triad error model
 //! (conventions §3).
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

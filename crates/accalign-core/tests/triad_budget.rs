@@ -1,5 +1,6 @@
 //! Triad direction error σ(γ) (theory §4) against JSON `three_accelerometer_direction_error`,
 //! and a Monte-Carlo simulation of the triad itself.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

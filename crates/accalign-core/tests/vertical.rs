@@ -4,6 +4,7 @@
 //! The JSON uses NEU components with the paper's "f = g at rest"; the code uses NED with
 //! `f^n = D^n − g^n` (conventions §1). A NEU vector `(n, e, u)` is the NED vector `(n, e, −u)`, and
 //! the JSON's `g` (what f equals at rest) is `−g^n`.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
 

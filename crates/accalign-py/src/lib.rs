@@ -77,6 +77,11 @@ mod _accalign {
             crate::compensate::COMPENSATED_FIELDS.to_vec(),
         )?;
         m.add("ROTATION_TOL", crate::convert::ROTATION_TOL)?;
+        m.add("MGAL_MPS2", accalign_core::gravity::MGAL_MPS2)?;
+        m.add(
+            "STANDARD_GRAVITY_MPS2",
+            accalign_core::gravity::STANDARD_GRAVITY_MPS2,
+        )?;
         Ok(())
     }
 }

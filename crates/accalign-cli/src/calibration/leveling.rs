@@ -4,10 +4,11 @@
 //! rate as a check of the gyros.
 
 use accalign_core::WGS84;
+use accalign_core::vertical::level_body;
 use serde::Serialize;
 
 use super::poses::Pose;
-use crate::gravity_check::{GravityComparison, tilt_from_up_rad};
+use crate::gravity_check::GravityComparison;
 use crate::readers::SensorAxes;
 use crate::units::MGAL_MPS2;
 
@@ -51,6 +52,7 @@ pub fn level(index: usize, pose: &Pose, gamma_mps2: f64, axes: SensorAxes) -> Le
     let cmp = GravityComparison::new(f.norm(), gamma_mps2);
     let sigma = pose.stats.f_norm_std_error_mps2();
     let up = axes.from_frd(&f).map(|c| c / f.norm());
+    let level = level_body(&f);
     Leveling {
         pose: index,
         f_norm_mps2: cmp.f_norm_mps2,
@@ -58,9 +60,9 @@ pub fn level(index: usize, pose: &Pose, gamma_mps2: f64, axes: SensorAxes) -> Le
         normal_gravity_mps2: gamma_mps2,
         f_minus_gamma_mgal: cmp.diff_mgal(),
         f_minus_gamma_sigma_mgal: sigma / MGAL_MPS2,
-        tilt_from_body_up_deg: tilt_from_up_rad(&f).to_degrees(),
-        roll_deg: (-f.y()).atan2(-f.z()).to_degrees(),
-        pitch_deg: f.x().atan2(f.y().hypot(f.z())).to_degrees(),
+        tilt_from_body_up_deg: level.tilt_rad.to_degrees(),
+        roll_deg: level.roll_rad.to_degrees(),
+        pitch_deg: level.pitch_rad.to_degrees(),
         apparent_up_sensor_axes: up,
         omega_norm_deg_per_h: deg_per_h(pose.stats.mean_omega_radps.norm()),
         earth_rate_deg_per_h: deg_per_h(WGS84.omega_radps),

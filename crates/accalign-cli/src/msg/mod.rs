@@ -8,6 +8,7 @@
 //! | [`json`] | `accalign.Imu`, `accalign.NavState`, `foxglove.LocationFix` with [`json::JsonMessage`] |
 //! | [`sample`] | frame-typed samples in the core's NED/FRD: the ROS ENU/FLU boundary |
 //! | [`kind`] | which schema serves which role, the frame each is taken in, one dispatching decoder |
+//! | [`patch`] | in-place patching of canonical `Imu` CDR bytes (the replay's compensated IMU) |
 //!
 //! Decoding a message: `Imu::decode(&bytes)?` (trait [`ros::RosMessage`]); encoding one:
 //! `imu.encode()?` (little-endian plain CDR with its 4-byte header).
@@ -15,6 +16,7 @@
 pub mod cdr;
 pub mod json;
 pub mod kind;
+pub mod patch;
 pub mod ros;
 pub mod ros2msg;
 pub mod sample;

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, VecDeque};
 use accalign_core::alignment::AlignmentEstimate;
 use accalign_core::compensate::{Compensated, Compensator};
 use accalign_core::frames::{Body, Ned, Rotation};
-use accalign_core::gravity::GravityCache;
+use accalign_core::gravity::{GravityCache, MGAL_MPS2};
 use accalign_core::motion::NavState;
 use accalign_core::vertical::horizontal_specific_force_mps2;
 
@@ -361,7 +361,7 @@ impl<'a> Engine<'a> {
             .iter_mut()
             .zip([d.d1_mps2, d.d2_mps2, d.d_mps2])
         {
-            s.push(x / super::records::MGAL);
+            s.push(x / MGAL_MPS2);
         }
         self.result.span_ns = Some(self.result.span_ns.map_or((t, t), |(a, _)| (a, t)));
         let epsilon_rad = c_bn.matrix()[(2, 2)].clamp(-1.0, 1.0).acos();

@@ -21,6 +21,7 @@ use super::records::{AlignmentRecord, DTermsRecord, VerticalRecord};
 use crate::error::{Error, Result};
 use crate::input::{LogInfo, LogMessage};
 use crate::msg::json::Axes;
+use crate::msg::patch;
 use crate::msg::ros::{Header, Imu, Quaternion, RosMessage, Time, Vector3, Vector3Stamped};
 use crate::msg::sample::ImuSample;
 use crate::output::channels::{json_channel, ros_channel};
@@ -153,41 +154,6 @@ fn fallback_imu(imu: &ImuSample) -> Imu {
     }
 }
 
-/// Byte offsets in the CDR body of a canonical little-endian `sensor_msgs/msg/Imu`.
-struct ImuLayout {
-    /// End of the header (stamp and frame_id with its NUL).
-    header_end: usize,
-    /// Start of `linear_acceleration`.
-    linear_acceleration: usize,
-}
-
-/// The layout of `data` if it is exactly what [`RosMessage::encode`] writes for an `Imu`
-/// (`00 01 00 00`, a NUL-terminated UTF-8 frame_id, zero padding, no trailing bytes): then
-/// patching `linear_acceleration` in place gives the same bytes as decode, replace, encode.
-fn canonical_imu_layout(data: &[u8]) -> Option<ImuLayout> {
-    let body = data.strip_prefix(&[0x00, 0x01, 0x00, 0x00])?;
-    let len = u32::from_le_bytes(body.get(8..12)?.try_into().ok()?) as usize;
-    let header_end = 12usize.checked_add(len)?;
-    let (nul, text) = body.get(12..header_end)?.split_last()?;
-    let padded = header_end.div_ceil(8) * 8;
-    let canonical = *nul == 0
-        && std::str::from_utf8(text).is_ok()
-        && body.get(header_end..padded)?.iter().all(|&b| b == 0)
-        // orientation 32, its covariance 72, angular velocity 24, its covariance 72, then the
-        // linear acceleration 24 and its covariance 72.
-        && body.len() == padded + 296;
-    canonical.then_some(ImuLayout {
-        header_end: 4 + header_end,
-        linear_acceleration: 4 + padded + 200,
-    })
-}
-
-fn put_vector3(out: &mut [u8], v: &Vector3) {
-    for (chunk, x) in out.chunks_exact_mut(8).zip([v.x, v.y, v.z]) {
-        chunk.copy_from_slice(&x.to_le_bytes());
-    }
-}
-
 /// The compensated IMU message and the motion acceleration (`Vector3Stamped` with the IMU's
 /// header) encoded into `imu_out` and `motion_out`. A canonical ROS `Imu` input is copied and
 /// patched in place (no decode, no allocation); anything else goes through the message types.
@@ -199,16 +165,7 @@ fn encode_sample(
     imu_out: &mut Vec<u8>,
     motion_out: &mut Vec<u8>,
 ) -> Result<()> {
-    if let Some(layout) = canonical_imu_layout(&raw.data) {
-        imu_out.clear();
-        imu_out.extend_from_slice(&raw.data);
-        let at = layout.linear_acceleration;
-        put_vector3(&mut imu_out[at..at + 24], &f);
-        motion_out.clear();
-        motion_out.extend_from_slice(&raw.data[..layout.header_end]);
-        let padded = 4 + (layout.header_end - 4).div_ceil(8) * 8;
-        motion_out.resize(padded + 24, 0);
-        put_vector3(&mut motion_out[padded..], &motion);
+    if patch::compensated_imu(&raw.data, &f, &motion, imu_out, motion_out) {
         return Ok(());
     }
     let msg = compensated_imu(raw, imu, f);
@@ -349,7 +306,7 @@ mod tests {
                 };
                 let sample = imu_from_ros(&msg, 1).unwrap();
                 assert_eq!(
-                    canonical_imu_layout(&raw.data).is_some(),
+                    patch::canonical_imu_layout(&raw.data).is_some(),
                     order == Endianness::Little
                 );
                 let (mut a, mut b) = (Vec::new(), Vec::new());
@@ -366,7 +323,7 @@ mod tests {
         let msg = imu_with_frame("imu_link", 1.0);
         let mut data = msg.encode().unwrap();
         data.extend_from_slice(&[0, 0, 0, 0]); // trailing padding: decodable, not canonical
-        assert!(canonical_imu_layout(&data).is_none());
+        assert!(patch::canonical_imu_layout(&data).is_none());
         let raw = LogMessage {
             channel_id: 1,
             sequence: 0,
@@ -379,6 +336,6 @@ mod tests {
         let (mut a, mut b) = (Vec::new(), Vec::new());
         encode_sample(&raw, &sample, f, f, &mut a, &mut b).unwrap();
         assert_eq!((a, b), reference(&raw, &sample, f, f));
-        assert!(canonical_imu_layout(&[0, 1, 0, 0, 1]).is_none());
+        assert!(patch::canonical_imu_layout(&[0, 1, 0, 0, 1]).is_none());
     }
 }

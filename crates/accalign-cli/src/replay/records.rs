@@ -4,13 +4,11 @@
 use accalign_core::alignment::AlignmentEstimate;
 use accalign_core::compensate::Compensated;
 use accalign_core::frames::{Body, Ned, Vector};
+use accalign_core::gravity::MGAL_MPS2;
 use accalign_core::motion::NavState;
 use serde::Serialize;
 
 use crate::msg::json::{Axes, JsonTime, Ned3};
-
-/// 1 mGal in m/s².
-pub const MGAL: f64 = 1e-5;
 
 /// Where the velocity of a navigation state came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -146,11 +144,11 @@ impl DTermsRecord {
             d1_mps2: d.d1_mps2,
             d2_mps2: d.d2_mps2,
             d_mps2: d.d_mps2,
-            d1_mgal: d.d1_mps2 / MGAL,
-            d2_mgal: d.d2_mps2 / MGAL,
-            d_mgal: d.d_mps2 / MGAL,
+            d1_mgal: d.d1_mps2 / MGAL_MPS2,
+            d2_mgal: d.d2_mps2 / MGAL_MPS2,
+            d_mgal: d.d_mps2 / MGAL_MPS2,
             eotvos_mps2: c.eotvos_mps2,
-            eotvos_mgal: c.eotvos_mps2 / MGAL,
+            eotvos_mgal: c.eotvos_mps2 / MGAL_MPS2,
             normal_gravity_mps2: c.normal_gravity_mps2,
             nav: NavRecord {
                 latitude: state.lat_rad.to_degrees(),
@@ -176,7 +174,7 @@ impl VerticalRecord {
             horizontal_specific_force_mps2: f_h_mps2,
             epsilon_rad,
             gamma_mps2: c.gamma_mps2,
-            gamma_mgal: c.gamma_mps2 / MGAL,
+            gamma_mgal: c.gamma_mps2 / MGAL_MPS2,
         }
     }
 }

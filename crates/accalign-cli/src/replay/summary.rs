@@ -11,6 +11,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use accalign_core::alignment::{AlignmentEstimate, STATES};
+use accalign_core::gravity::{MGAL_MPS2, STANDARD_GRAVITY_MPS2};
 use serde::Serialize;
 
 use super::ReplayOptions;
@@ -303,7 +304,7 @@ impl Summary {
             "bias [mg]",
             &e.bias_mps2,
             &e.bias_sigma_mps2,
-            1e3 / 9.80665,
+            1e3 / STANDARD_GRAVITY_MPS2,
         );
         row(
             &mut s,
@@ -320,9 +321,9 @@ impl Summary {
             s,
             "  {:<22}{:>14.1} {:>14.1} {:>14.1}",
             "residual rms [mGal]",
-            r[0] / 1e-5,
-            r[1] / 1e-5,
-            r[2] / 1e-5
+            r[0] / MGAL_MPS2,
+            r[1] / MGAL_MPS2,
+            r[2] / MGAL_MPS2
         );
         if !e.active_bounds.is_empty() {
             let _ = writeln!(s, "  at bounds: {}", e.active_bounds.join(", "));

@@ -33,12 +33,10 @@
 //! conventions §6): the scenario is an input file, not a command-line argument.
 
 use accalign_core::frames::{Body, Rotation, Vector};
+use accalign_core::gravity::STANDARD_GRAVITY_MPS2;
 use accalign_core::sensor::{NonOrthogonality, TriadErrors};
 use nalgebra::Matrix3;
 use serde::Deserialize;
-
-/// Standard gravity `g0 = 9.80665 m/s²` (CGPM 1901), the unit of the `mg` / `µg` keys.
-pub const STANDARD_GRAVITY_MPS2: f64 = 9.806_65;
 
 /// Default stamp of the first sample: 2023-11-14T22:13:20Z (s since the Unix epoch).
 pub const DEFAULT_START_TIME_UNIX_S: u64 = 1_700_000_000;

@@ -6,6 +6,7 @@
 //! summary's `misalignment_rad` corresponds to `μ` (`misalignment_rad` here).
 
 use accalign_core::frames::{Body, Vector, flu_to_frd};
+use accalign_core::gravity::MPS2_TO_MGAL;
 use accalign_core::motion::DTerms;
 use accalign_core::names::Named;
 use accalign_core::sensor::TriadErrors;
@@ -15,9 +16,6 @@ use super::scenario::Scenario;
 use super::sensor::ImuReading;
 use super::trajectory::{SegmentSpan, Trajectory, TruthSample};
 use super::writer::{self, Format};
-
-/// 1 mGal = 1e-5 m/s².
-const MGAL_PER_MPS2: f64 = 1e5;
 
 /// Running minimum, maximum, mean and RMS of one quantity.
 #[derive(Clone, Copy, Debug, Serialize)]
@@ -139,7 +137,7 @@ impl TrajectoryStats {
             .push(truth.specific_force_mps2.norm());
         let d = DTerms::from_ned(&truth.d_ned_mps2);
         self.d_terms_mgal
-            .push([d.d1_mps2, d.d2_mps2, d.d_mps2].map(|x| x * MGAL_PER_MPS2));
+            .push([d.d1_mps2, d.d2_mps2, d.d_mps2].map(|x| x * MPS2_TO_MGAL));
         self.bias_flu_mps2
             .push(reading.bias_mps2.to_flu().to_array());
     }

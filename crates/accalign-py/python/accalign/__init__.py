@@ -85,10 +85,6 @@ from ._vertical import (
 
 from ._io import LOG_FORMATS, PLATFORMS, ChannelError, replay, simulate
 
-# Still to come, from crates/accalign-cli:
-#   calibrate(...)     -> multi-position triad calibration (next to two_position).
-# It will live in a private module (e.g. ._calibration) bound from the native module and be
-# added to the imports above and to __all__ below.
 
 __all__ = [
     "__version__",

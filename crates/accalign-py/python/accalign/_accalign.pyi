@@ -61,6 +61,8 @@ __all__ = [
     "LOG_FORMATS",
     "COMPENSATED_FIELDS",
     "ROTATION_TOL",
+    "MGAL_MPS2",
+    "STANDARD_GRAVITY_MPS2",
 ]
 
 __version__: Final[str]
@@ -76,6 +78,10 @@ LOG_FORMATS: Final[List[str]]
 COMPENSATED_FIELDS: Final[List[Tuple[str, int]]]
 #: Tolerance of the attitude checks: ``max|CᵀC − I|`` and ``| |q| − 1 |``.
 ROTATION_TOL: Final[float]
+#: 1 mGal in m/s² (1e-5).
+MGAL_MPS2: Final[float]
+#: Standard gravity g0 = 9.80665 m/s².
+STANDARD_GRAVITY_MPS2: Final[float]
 
 def normal_gravity(columns: _Cols, model: str, ellipsoid: str) -> _F64:
     """Columns ``lat`` (rad), ``h`` (m) → γ (m/s²). ``model``: "closed_form" | "paper_eq8" |

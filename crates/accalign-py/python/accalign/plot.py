@@ -39,9 +39,10 @@ from typing import Any, Dict, Mapping, Optional, Union
 
 import numpy as np
 
+from ._accalign import MGAL_MPS2 as MGAL
+
 __all__ = ["plot_replay", "replay_result_from_compensated"]
 
-MGAL = 1e-5
 PathLike = Union[str, "os.PathLike[str]"]
 
 
