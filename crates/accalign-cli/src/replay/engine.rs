@@ -16,8 +16,9 @@ use super::records::{AlignmentRecord, VelocitySource};
 use super::{Platform, ReplayOptions};
 use crate::error::{Error, Result};
 use crate::input::{LogMessage, Roles, StreamItem};
+use crate::msg::Role;
 use crate::msg::json::Axes;
-use crate::msg::sample::{ImuSample, Velocity};
+use crate::msg::sample::{ImuSample, Rejection, Velocity};
 
 /// One compensated IMU sample handed to a sink.
 pub struct SampleOut<'a> {
@@ -72,6 +73,34 @@ impl Sink for Discard {
     }
 }
 
+/// Why a message or an IMU sample was not used: the keys of the summary's `counts.rejected`
+/// (conventions §5.6), as [`Rejected::key`] spells them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Rejected {
+    /// A message of the role decoded to an unusable sample (`role:reason`).
+    Sample(Role, Rejection),
+    /// A navigation sample older than the previous one of its role (`role:out_of_order`).
+    OutOfOrder(Role),
+    /// A velocity in body axes with no attitude to rotate it
+    /// (`velocity:no_attitude_for_body_twist`).
+    NoAttitudeForBodyTwist,
+    /// An IMU sample whose navigation data are missing (`imu:nav_gap`,
+    /// `imu:outside_nav_span`).
+    Navigation(NavMiss),
+}
+
+impl Rejected {
+    /// The key in the summary, e.g. `imu:nav_gap`.
+    pub fn key(self) -> String {
+        match self {
+            Self::Sample(role, r) => format!("{}:{}", role.name(), r.key()),
+            Self::OutOfOrder(role) => format!("{}:out_of_order", role.name()),
+            Self::NoAttitudeForBodyTwist => "velocity:no_attitude_for_body_twist".into(),
+            Self::Navigation(miss) => format!("imu:{}", miss.key()),
+        }
+    }
+}
+
 /// Running statistics of one D term (mGal).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct TermStats {
@@ -111,8 +140,8 @@ pub struct EngineResult {
     pub imu_messages: u64,
     /// IMU samples compensated.
     pub imu_compensated: u64,
-    /// Rejected or flagged samples by reason (`role:reason`).
-    pub rejected: BTreeMap<String, u64>,
+    /// Rejected or flagged samples by reason.
+    pub rejected: BTreeMap<Rejected, u64>,
     /// D1, D2, D statistics (mGal).
     pub d_terms_mgal: [TermStats; 3],
     /// Sum of |f_meas| and of |f_expected| (m/s²), for the scale check.
@@ -169,8 +198,8 @@ impl<'a> Engine<'a> {
         })
     }
 
-    fn count(&mut self, key: String) {
-        *self.result.rejected.entry(key).or_default() += 1;
+    fn count(&mut self, why: Rejected) {
+        *self.result.rejected.entry(why).or_default() += 1;
     }
 
     /// Feeds one stream item.
@@ -179,12 +208,12 @@ impl<'a> Engine<'a> {
             sink.copy(&item.message)?;
         }
         let d = item.decoded;
-        let rejections: Vec<String> = d
+        let rejections: Vec<Rejected> = d
             .rejections()
-            .map(|(role, r)| format!("{}:{}", role.name(), r.key()))
+            .map(|(role, r)| Rejected::Sample(role, r))
             .collect();
-        for key in rejections {
-            self.count(key);
+        for why in rejections {
+            self.count(why);
         }
         if let Some(Ok(p)) = d.position
             && self.in_order(0, p.time.time_ns)
@@ -214,8 +243,8 @@ impl<'a> Engine<'a> {
     /// Nav samples must come in time order per channel; late ones are counted and dropped.
     fn in_order(&mut self, channel: usize, t: TimeNs) -> bool {
         if self.last_nav_ns[channel].is_some_and(|last| t < last) {
-            let key = ["position", "velocity", "attitude"][channel];
-            self.count(format!("{key}:out_of_order"));
+            let role = [Role::Position, Role::Velocity, Role::Attitude][channel];
+            self.count(Rejected::OutOfOrder(role));
             return false;
         }
         self.last_nav_ns[channel] = Some(t);
@@ -234,7 +263,7 @@ impl<'a> Engine<'a> {
         match v_ned {
             Some(v) if self.in_order(1, t) => self.track.push_velocity(t, &v),
             Some(_) => {}
-            None => self.count("velocity:no_attitude_for_body_twist".into()),
+            None => self.count(Rejected::NoAttitudeForBodyTwist),
         }
     }
 
@@ -256,7 +285,7 @@ impl<'a> Engine<'a> {
             match self.resolve(t, imu) {
                 Err(NavMiss::Wait) => break,
                 Err(miss) => {
-                    self.count(format!("imu:{}", miss.key()));
+                    self.count(Rejected::Navigation(miss));
                     self.pending.pop_front();
                 }
                 Ok((state, c_bn, source)) => {

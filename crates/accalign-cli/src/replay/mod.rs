@@ -23,12 +23,13 @@ use accalign_core::frames::{Body, Rotation};
 use accalign_core::gravity::GravityModel;
 use accalign_core::motion::DModel;
 
-pub use engine::{Discard, Engine, EngineResult, SampleOut, Sink};
+pub use engine::{Discard, Engine, EngineResult, Rejected, SampleOut, Sink};
 pub use file::{default_output, run_to_file, run_to_temporary};
 pub use nav::NavOptions;
 
 use crate::error::{Error, Result};
 use crate::input::{Input, InputOptions, RoleOverrides, Roles, Scope};
+use crate::msg::Role;
 use crate::msg::sample::{GeoPosition, Rejection};
 use crate::progress::Progress;
 
@@ -180,7 +181,7 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
         return Err(Error::data(format!(
             "{}: no IMU sample could be compensated ({})",
             opts.input.display(),
-            summary::rejection_text(&engine.result.rejected)
+            summary::rejection_text(&summary::rejection_counts(&engine.result.rejected))
         )));
     }
     let estimate = engine.estimator.finish();
@@ -195,8 +196,12 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
 }
 
 fn check_non_finite(opts: &ReplayOptions, r: &EngineResult) -> Result<()> {
-    let key = format!("imu:{}", Rejection::NonFinite("").key());
-    let bad = r.rejected.get(&key).copied().unwrap_or(0);
+    let bad: u64 = r
+        .rejected
+        .iter()
+        .filter(|(why, _)| matches!(why, Rejected::Sample(Role::Imu, Rejection::NonFinite(_))))
+        .map(|(_, n)| n)
+        .sum();
     let n = r.imu_messages.max(1);
     if bad > 0 && bad as f64 / n as f64 > opts.non_finite_tolerance {
         return Err(Error::data(format!(

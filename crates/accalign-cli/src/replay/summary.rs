@@ -15,7 +15,7 @@ use accalign_core::gravity::{MGAL_MPS2, STANDARD_GRAVITY_MPS2};
 use serde::Serialize;
 
 use super::ReplayOptions;
-use super::engine::{EngineResult, TermStats, scale_mismatch};
+use super::engine::{EngineResult, Rejected, TermStats, scale_mismatch};
 use super::estimator::FinalEstimate;
 use super::records::in_sensor_axes;
 use crate::error::Result;
@@ -150,6 +150,15 @@ fn active_bounds(active: &[Option<bool>; STATES], axes: Axes) -> Vec<String> {
         .collect()
 }
 
+/// The counts by key (`role:reason`), for the summary.
+pub fn rejection_counts(rejected: &BTreeMap<Rejected, u64>) -> BTreeMap<String, u64> {
+    let mut out = BTreeMap::new();
+    for (why, n) in rejected {
+        *out.entry(why.key()).or_default() += n;
+    }
+    out
+}
+
 /// `reason n, reason n` for an error message.
 pub fn rejection_text(rejected: &BTreeMap<String, u64>) -> String {
     if rejected.is_empty() {
@@ -248,7 +257,7 @@ impl Summary {
             counts: Counts {
                 imu_messages: r.imu_messages,
                 imu_compensated: r.imu_compensated,
-                rejected: r.rejected.clone(),
+                rejected: rejection_counts(&r.rejected),
                 channels: channel_counts(stats, info),
                 timing: timing_events(stats, info),
             },
