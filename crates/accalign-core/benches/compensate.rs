@@ -21,7 +21,7 @@ use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use accalign_core::compensate::{Compensated, Compensator};
-use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::gravity::{GravityCache, GravityModel, normal_gravity_mps2};
 use accalign_core::motion::{NavState, PaperMotion, d_exact};
 use accalign_core::{Ellipsoid, WGS84};
@@ -75,11 +75,11 @@ fn flight(n: usize) -> Vec<Input> {
             let r = ell.radii(lat);
             lat += state.v_ned_mps.north() / (r.meridian_m + h) * dt;
             lon += state.v_ned_mps.east() / ((r.prime_vertical_m + h) * lat.cos()) * dt;
-            let c_bn = Rotation::from_roll_pitch_yaw(
-                10f64.to_radians() * (t / 10.0 * std::f64::consts::TAU).sin(),
-                5f64.to_radians() * (t / 7.0 * std::f64::consts::TAU).sin(),
-                course,
-            );
+            let c_bn = Rotation::from_roll_pitch_yaw(RollPitchYaw {
+                roll_rad: 10f64.to_radians() * (t / 10.0 * std::f64::consts::TAU).sin(),
+                pitch_rad: 5f64.to_radians() * (t / 7.0 * std::f64::consts::TAU).sin(),
+                yaw_rad: course,
+            });
             let bias = Vector::new(0.02, -0.015, 0.03);
             Input {
                 c_bn,

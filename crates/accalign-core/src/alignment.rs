@@ -77,15 +77,27 @@ impl Default for AlignmentAccumulator {
     }
 }
 
-/// Unconstrained estimate with 1-sigma and observability, in the triad's axes.
+/// One group of three states of an estimate, one per axis of the triad (x, y, z): the value,
+/// its 1-sigma and whether it is observable.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateGroup {
+    /// Value per axis, in the group's unit; zero when not estimated.
+    pub value: [f64; 3],
+    /// 1-sigma per axis from the residuals; NaN when not estimated or not observable.
+    pub sigma: [f64; 3],
+    /// Whether each is observable from the data (see [`observability`]).
+    pub observable: [bool; 3],
+}
+
+/// Estimate of the triad's errors with 1-sigma and observability, in the triad's axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AlignmentEstimate {
-    /// States `(b [m/s²] ×3, μ [rad] ×3, s ×3)`; zero for states not estimated.
-    pub x: [f64; STATES],
-    /// 1-sigma of each state from the residuals; NaN when not estimated or not observable.
-    pub sigma: [f64; STATES],
-    /// Whether each estimated state is observable from the data (see [`observability`]).
-    pub observable: [bool; STATES],
+    /// Bias b (m/s²).
+    pub bias: StateGroup,
+    /// Misalignment μ (rad): the small rotation angles about the triad's x, y, z axes.
+    pub misalignment: StateGroup,
+    /// Scale-factor errors s (dimensionless).
+    pub scale_factor: StateGroup,
     /// RMS of the residual per axis after the fit (m/s²).
     pub residual_rms_mps2: [f64; 3],
     /// Number of samples summed.
@@ -188,17 +200,22 @@ impl AlignmentAccumulator {
         } else {
             f64::NAN
         };
-        let sigma = core::array::from_fn(|i| {
+        let sigma: [f64; STATES] = core::array::from_fn(|i| {
             if sel.includes(i) && observable[i] {
                 sqrt(s2 * cov_unit[(i, i)])
             } else {
                 f64::NAN
             }
         });
+        let group = |k: usize| StateGroup {
+            value: core::array::from_fn(|i| x[3 * k + i]),
+            sigma: core::array::from_fn(|i| sigma[3 * k + i]),
+            observable: core::array::from_fn(|i| observable[3 * k + i]),
+        };
         AlignmentEstimate {
-            x,
-            sigma,
-            observable,
+            bias: group(0),
+            misalignment: group(1),
+            scale_factor: group(2),
             residual_rms_mps2,
             count: self.count,
         }
@@ -206,10 +223,42 @@ impl AlignmentAccumulator {
 }
 
 impl AlignmentEstimate {
+    /// The groups in the order of the state vector: bias, misalignment, scale factor.
+    pub fn groups(&self) -> [&StateGroup; 3] {
+        [&self.bias, &self.misalignment, &self.scale_factor]
+    }
+
+    /// [`Self::groups`], to change.
+    pub fn groups_mut(&mut self) -> [&mut StateGroup; 3] {
+        [
+            &mut self.bias,
+            &mut self.misalignment,
+            &mut self.scale_factor,
+        ]
+    }
+
+    /// The nine states `(b [m/s²] ×3, μ [rad] ×3, s ×3)` in the solver's order.
+    pub fn states(&self) -> [f64; STATES] {
+        let g = self.groups();
+        core::array::from_fn(|i| g[i / 3].value[i % 3])
+    }
+
+    /// The nine 1-sigma in the order of [`Self::states`].
+    pub fn sigmas(&self) -> [f64; STATES] {
+        let g = self.groups();
+        core::array::from_fn(|i| g[i / 3].sigma[i % 3])
+    }
+
+    /// The nine observability flags in the order of [`Self::states`].
+    pub fn observability(&self) -> [bool; STATES] {
+        let g = self.groups();
+        core::array::from_fn(|i| g[i / 3].observable[i % 3])
+    }
+
     /// The model residual `y − (b + μ × f + diag(f) s)` (m/s²) of one sample under this
     /// estimate, `y = f_meas − f_true`, `f` = `f_true`, both in the triad's axes.
     pub fn residual(&self, y: &Vector<Body>, f_true: &Vector<Body>) -> Vector<Body> {
-        let x = &self.x;
+        let x = &self.states();
         let (b, mu) = (
             Vector3::new(x[0], x[1], x[2]),
             Vector3::new(x[3], x[4], x[5]),
@@ -276,15 +325,16 @@ impl BatchScores {
         est: &AlignmentEstimate,
         sel: &StateSelection,
     ) -> [f64; STATES] {
+        let sigma = est.sigmas();
         if self.batches < 5 {
-            return est.sigma;
+            return sigma;
         }
         let (h, g) = acc.normal_equations(sel);
-        let (h_obs, _) = restrict(&h, &g, &est.observable);
+        let (h_obs, _) = restrict(&h, &g, &est.observability());
         let p = pseudo_inverse(&h_obs);
         let cov = p * self.meat * p;
         core::array::from_fn(|i| {
-            if est.sigma[i].is_nan() {
+            if sigma[i].is_nan() {
                 f64::NAN
             } else {
                 sqrt(cov[(i, i)].max(0.0))

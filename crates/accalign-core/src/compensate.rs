@@ -4,13 +4,13 @@
 //!
 //! ```
 //! use accalign_core::compensate::Compensator;
-//! use accalign_core::frames::{Body, Rotation, Vector};
+//! use accalign_core::frames::{Body, Rotation, Vector, RollPitchYaw};
 //! use accalign_core::motion::{NavState, PaperMotion};
 //! // Level, eastward flight at 78 m/s at 45°N: a perfect triad reads C_n^b (D^n − g^n).
 //! let m = PaperMotion { speed_mps: 78.0, course_rad: core::f64::consts::FRAC_PI_2, ..Default::default() };
 //! let state = NavState::from_paper(45f64.to_radians(), 0.0, 0.0, &m);
 //! let comp = Compensator::default();
-//! let c_bn = Rotation::from_roll_pitch_yaw(0.0, 0.0, m.course_rad);
+//! let c_bn = Rotation::from_roll_pitch_yaw(RollPitchYaw::yaw(m.course_rad));
 //! let f_meas = comp.expected_reading(&c_bn, &state);
 //! let out = comp.compensate(&c_bn, &state, &f_meas);
 //! assert!((out.d_terms.d_mps2 + 8.99611998927e-3).abs() < 1e-13); // theory §6.5: D = −899.612 mGal
@@ -72,14 +72,14 @@ pub struct Compensated {
 ///
 /// ```
 /// use accalign_core::compensate::Compensator;
-/// use accalign_core::frames::{Rotation, Vector};
+/// use accalign_core::frames::{Rotation, Vector, RollPitchYaw};
 /// use accalign_core::motion::NavState;
 /// use approx::assert_relative_eq;
 ///
 /// let (omega, a, v, gamma_e) = (7.292_115e-5, 6_378_137.0, 100.0, 9.780_325_335_9);
 /// let eotvos = 2.0 * omega * v + v * v / a;
 /// let state = NavState { v_ned_mps: Vector::new(0.0, v, 0.0), ..NavState::default() };
-/// let c_bn = Rotation::from_roll_pitch_yaw(0.0, 0.0, 90f64.to_radians());
+/// let c_bn = Rotation::from_roll_pitch_yaw(RollPitchYaw::yaw(90f64.to_radians()));
 /// let comp = Compensator::default();
 /// let f_meas = comp.expected_reading(&c_bn, &state);
 /// assert_relative_eq!(f_meas.z(), eotvos - gamma_e, max_relative = 1e-12);

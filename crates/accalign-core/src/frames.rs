@@ -283,6 +283,51 @@ impl<F: Frame> Mul<Vector<F>> for f64 {
     }
 }
 
+/// The three angles of the aerospace 3-2-1 sequence (rad): yaw ψ about z, then pitch θ about
+/// the new y, then roll φ about the new x; for `C_b^n` heading, elevation and bank (conventions
+/// §1). Named so that no call mixes up their order.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct RollPitchYaw {
+    /// Roll φ (rad).
+    pub roll_rad: f64,
+    /// Pitch θ (rad).
+    pub pitch_rad: f64,
+    /// Yaw ψ (rad).
+    pub yaw_rad: f64,
+}
+
+impl RollPitchYaw {
+    /// From roll, pitch and yaw in degrees (as command lines and reports give them).
+    pub fn from_degrees(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> Self {
+        Self {
+            roll_rad: roll_deg.to_radians(),
+            pitch_rad: pitch_deg.to_radians(),
+            yaw_rad: yaw_deg.to_radians(),
+        }
+    }
+
+    /// Only a yaw (rad): a level rotation about the vertical.
+    pub fn yaw(yaw_rad: f64) -> Self {
+        Self {
+            yaw_rad,
+            ..Self::default()
+        }
+    }
+}
+
+/// A matrix that is not a proper rotation (see [`Rotation::from_matrix`]).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "not a rotation matrix (orthonormal, det +1): max|M^T M - I| = {orthonormality_error:e}, det = {determinant}"
+)]
+pub struct NotARotation {
+    /// `max |Mᵀ M − I|`.
+    pub orthonormality_error: f64,
+    /// `det M`.
+    pub determinant: f64,
+}
+
 /// A proper rotation taking vectors in frame `From` to frame `To`: the direction cosine matrix
 /// `C_From^To` of Groves' notation. `Rotation<Body, Ned>` is `C_b^n` (conventions §1).
 ///
@@ -292,11 +337,11 @@ impl<F: Frame> Mul<Vector<F>> for f64 {
 /// so a body vector (2, 1, 9.8) is (−1, 2, 9.8) in NED; the inverse `C_n^b` undoes it.
 ///
 /// ```
-/// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+/// use accalign_core::frames::{Body, Ned, Rotation, Vector, RollPitchYaw};
 /// use approx::assert_relative_eq;
 /// use nalgebra::Vector3;
 ///
-/// let c_bn = Rotation::<Body, Ned>::from_roll_pitch_yaw(0.0, 0.0, 90f64.to_radians());
+/// let c_bn = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw::yaw(90f64.to_radians()));
 /// let v_n = c_bn * Vector::<Body>::new(2.0, 1.0, 9.8);
 /// assert_relative_eq!(*v_n.as_nalgebra(), Vector3::new(-1.0, 2.0, 9.8), epsilon = 1e-15);
 /// let v_b = c_bn.inverse() * v_n;
@@ -374,25 +419,58 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
     /// body's down axis leans west, (0, −sin 30°, cos 30°).
     ///
     /// ```
-    /// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+    /// use accalign_core::frames::{Body, Ned, Rotation, Vector, RollPitchYaw};
     /// use approx::assert_relative_eq;
     /// use nalgebra::Vector3;
     ///
     /// let (s, c) = (0.5, 0.75f64.sqrt()); // sin 30°, cos 30°
-    /// let pitch = Rotation::<Body, Ned>::from_roll_pitch_yaw(0.0, 30f64.to_radians(), 0.0);
+    /// let pitch = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw { roll_rad: 0.0, pitch_rad: 30f64.to_radians(), yaw_rad: 0.0 });
     /// let fwd = pitch * Vector::new(1.0, 0.0, 0.0);
     /// assert_relative_eq!(*fwd.as_nalgebra(), Vector3::new(c, 0.0, -s), epsilon = 1e-15);
-    /// let roll = Rotation::<Body, Ned>::from_roll_pitch_yaw(30f64.to_radians(), 0.0, 0.0);
+    /// let roll = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw { roll_rad: 30f64.to_radians(), pitch_rad: 0.0, yaw_rad: 0.0 });
     /// let down = roll * Vector::new(0.0, 0.0, 1.0);
     /// assert_relative_eq!(*down.as_nalgebra(), Vector3::new(0.0, -s, c), epsilon = 1e-15);
     /// ```
-    pub fn from_roll_pitch_yaw(roll_rad: f64, pitch_rad: f64, yaw_rad: f64) -> Self {
-        Self::from_nalgebra(Rotation3::from_euler_angles(roll_rad, pitch_rad, yaw_rad))
+    pub fn from_roll_pitch_yaw(a: RollPitchYaw) -> Self {
+        Self::from_nalgebra(Rotation3::from_euler_angles(
+            a.roll_rad,
+            a.pitch_rad,
+            a.yaw_rad,
+        ))
     }
 
     /// From a 3×3 matrix that must already be orthonormal with determinant +1; not checked.
     pub fn from_matrix_unchecked(m: Matrix3<f64>) -> Self {
         Self::from_nalgebra(Rotation3::from_matrix_unchecked(m))
+    }
+
+    /// From a 3×3 matrix checked to be a proper rotation: `max |Mᵀ M − I| ≤ tol` and
+    /// `det M > 0` (a NaN fails both).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use accalign_core::frames::{Body, Ned, Rotation};
+    /// use nalgebra::Matrix3;
+    ///
+    /// let yaw_90 = Matrix3::new(0.0, -1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+    /// assert!(Rotation::<Body, Ned>::from_matrix(yaw_90, 1e-9).is_ok());
+    /// let mirror = Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, -1.0);
+    /// let e = Rotation::<Body, Ned>::from_matrix(mirror, 1e-9).unwrap_err();
+    /// assert_eq!(e.determinant, -1.0);
+    /// assert!(Rotation::<Body, Ned>::from_matrix(yaw_90 * 1.01, 1e-9).is_err());
+    /// ```
+    pub fn from_matrix(m: Matrix3<f64>, tol: f64) -> Result<Self, NotARotation> {
+        let orthonormality_error = (m.transpose() * m - Matrix3::identity()).abs().max();
+        let determinant = m.determinant();
+        if orthonormality_error <= tol && determinant > 0.0 {
+            Ok(Self::from_matrix_unchecked(m))
+        } else {
+            Err(NotARotation {
+                orthonormality_error,
+                determinant,
+            })
+        }
     }
 
     /// The rotation as a nalgebra value.
@@ -411,8 +489,13 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
     }
 
     /// Roll, pitch, yaw (rad) of the 3-2-1 sequence (see [`Self::from_roll_pitch_yaw`]).
-    pub fn roll_pitch_yaw(&self) -> (f64, f64, f64) {
-        self.r.euler_angles()
+    pub fn roll_pitch_yaw(&self) -> RollPitchYaw {
+        let (roll_rad, pitch_rad, yaw_rad) = self.r.euler_angles();
+        RollPitchYaw {
+            roll_rad,
+            pitch_rad,
+            yaw_rad,
+        }
     }
 
     /// Hamilton unit quaternion `(w, x, y, z)` of this rotation.
@@ -433,12 +516,12 @@ impl<From: Frame, To: Frame> Rotation<From, To> {
     /// Yaw 30° then a further 60° about the same down axis is yaw 90°: forward goes to east.
     ///
     /// ```
-    /// use accalign_core::frames::{Body, Ned, Rotation, Vector};
+    /// use accalign_core::frames::{Body, Ned, Rotation, Vector, RollPitchYaw};
     /// use approx::assert_relative_eq;
     /// use nalgebra::Vector3;
     ///
-    /// let yaw30 = Rotation::<Body, Ned>::from_roll_pitch_yaw(0.0, 0.0, 30f64.to_radians());
-    /// let yaw60 = Rotation::<Ned, Ned>::from_roll_pitch_yaw(0.0, 0.0, 60f64.to_radians());
+    /// let yaw30 = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw::yaw(30f64.to_radians()));
+    /// let yaw60 = Rotation::<Ned, Ned>::from_roll_pitch_yaw(RollPitchYaw::yaw(60f64.to_radians()));
     /// let east = yaw30.and_then(&yaw60) * Vector::new(1.0, 0.0, 0.0);
     /// assert_relative_eq!(*east.as_nalgebra(), Vector3::new(0.0, 1.0, 0.0), epsilon = 1e-15);
     /// ```

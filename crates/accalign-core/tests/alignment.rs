@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_core::alignment::{AlignmentAccumulator, AlignmentBounds, StateSelection};
-use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use rand::{Rng, SeedableRng, rngs::StdRng};
 use rand_distr::{Distribution, Normal};
 
@@ -25,8 +25,12 @@ fn accumulate(
     );
     let mut acc = AlignmentAccumulator::new();
     for &(roll, pitch, yaw) in attitudes {
-        let c_nb: Rotation<Ned, Body> =
-            Rotation::<Body, Ned>::from_roll_pitch_yaw(roll, pitch, yaw).inverse();
+        let c_nb: Rotation<Ned, Body> = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw {
+            roll_rad: roll,
+            pitch_rad: pitch,
+            yaw_rad: yaw,
+        })
+        .inverse();
         let f_true = c_nb * Vector::<Ned>::new(0.0, 0.0, -G);
         let n = Vector::new(
             noise.sample(&mut rng),
@@ -59,20 +63,23 @@ fn recovers_bias_and_misalignment_within_three_sigma() {
     let acc = accumulate(b, mu, &swinging(20_000), 0.01);
     let est = acc.solve_unconstrained(&StateSelection::default());
     let truth = [b[0], b[1], b[2], mu[0], mu[1], mu[2]];
+    let (x, sigma, observable) = (est.states(), est.sigmas(), est.observability());
     for (i, want) in truth.iter().enumerate() {
-        assert!(est.observable[i], "state {i} should be observable");
-        let err = (est.x[i] - want).abs();
+        assert!(observable[i], "state {i} should be observable");
+        let err = (x[i] - want).abs();
         assert!(
-            err < 3.0 * est.sigma[i],
+            err < 3.0 * sigma[i],
             "state {i}: err {err:e} vs 3σ {:e}",
-            3.0 * est.sigma[i]
+            3.0 * sigma[i]
         );
         assert!(
-            est.sigma[i] < 1e-3,
+            sigma[i] < 1e-3,
             "state {i}: σ {:e} too large for 20k samples",
-            est.sigma[i]
+            sigma[i]
         );
     }
+    assert_eq!(est.bias.value, [x[0], x[1], x[2]]);
+    assert_eq!(est.misalignment.sigma, [sigma[3], sigma[4], sigma[5]]);
     for r in est.residual_rms_mps2 {
         assert!((r - 0.01).abs() < 5e-4, "residual rms {r} vs noise 0.01");
     }
@@ -88,12 +95,10 @@ fn level_static_data_cannot_separate_yaw_or_horizontal_bias() {
         1e-3,
     );
     let est = acc.solve_unconstrained(&StateSelection::default());
-    assert_eq!(
-        &est.observable[..6],
-        &[false, false, true, false, false, false]
-    );
-    assert!(est.sigma[3].is_nan() && est.x[5] == 0.0);
-    assert!((est.x[2]).abs() < 1e-4);
+    assert_eq!(est.bias.observable, [false, false, true]);
+    assert_eq!(est.misalignment.observable, [false; 3]);
+    assert!(est.misalignment.sigma[0].is_nan() && est.misalignment.value[2] == 0.0);
+    assert!(est.bias.value[2].abs() < 1e-4);
 }
 
 #[test]
@@ -114,7 +119,7 @@ fn bounded_solve_matches_unconstrained_inside_and_clamps_outside() {
     let bounded = acc.solve_bounded(&sel, &wide).unwrap();
     for i in 0..6 {
         assert!(
-            (bounded.estimate.x[i] - free.x[i]).abs() < 1e-7,
+            (bounded.estimate.states()[i] - free.states()[i]).abs() < 1e-7,
             "state {i}"
         );
         assert_eq!(bounded.active[i], None);
@@ -129,7 +134,7 @@ fn bounded_solve_matches_unconstrained_inside_and_clamps_outside() {
         Some(true),
         "μ_z = 2e-3 exceeds the 1e-3 bound"
     );
-    assert!((clamped.estimate.x[5] - 1e-3).abs() < 1e-8);
+    assert!((clamped.estimate.misalignment.value[2] - 1e-3).abs() < 1e-8);
 }
 
 #[test]
@@ -150,7 +155,12 @@ fn correlated_run(seed: u64, n: usize, hold: usize) -> ([f64; 9], [f64; 9], [f64
     let mut samples = Vec::with_capacity(n);
     let mut held = Vector::<Body>::zeros();
     for (i, &(roll, pitch, yaw)) in swinging(n).iter().enumerate() {
-        let c_nb = Rotation::<Body, Ned>::from_roll_pitch_yaw(roll, pitch, yaw).inverse();
+        let c_nb = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw {
+            roll_rad: roll,
+            pitch_rad: pitch,
+            yaw_rad: yaw,
+        })
+        .inverse();
         let f = c_nb * Vector::<Ned>::new(0.0, 0.0, -G);
         if i % hold == 0 {
             held = Vector::new(
@@ -171,7 +181,7 @@ fn correlated_run(seed: u64, n: usize, hold: usize) -> ([f64; 9], [f64; 9], [f64
             scores.end_batch();
         }
     }
-    (est.x, est.sigma, scores.sigma(&acc, &est, &sel))
+    (est.states(), est.sigmas(), scores.sigma(&acc, &est, &sel))
 }
 
 #[test]

@@ -5,7 +5,7 @@
 mod common;
 
 use accalign_core::compensate::Compensator;
-use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::gravity::{Deflection, GravityModel, normal_gravity_mps2};
 use accalign_core::motion::{NavState, coriolis_ned, d_exact};
 use common::{assert_close, num, state_of, vectors};
@@ -98,7 +98,7 @@ proptest! {
     #[test]
     fn perfect_triad_compensates_to_gravity(state in any_state(), rpy in prop::array::uniform3(-3.1f64..3.1)) {
         let comp = Compensator::default();
-        let c_bn = Rotation::<Body, Ned>::from_roll_pitch_yaw(rpy[0] / 2.0, rpy[1] / 2.0, rpy[2]);
+        let c_bn = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw { roll_rad: rpy[0] / 2.0, pitch_rad: rpy[1] / 2.0, yaw_rad: rpy[2] });
         let f_meas = comp.expected_reading(&c_bn, &state);
         let out = comp.compensate(&c_bn, &state, &f_meas);
         let want = c_bn.inverse() * (-out.gravity_ned_mps2);

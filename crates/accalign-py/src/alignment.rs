@@ -26,9 +26,9 @@ pub type EstimateParts = (
 
 fn parts(e: &AlignmentEstimate, active: Vec<Option<bool>>) -> EstimateParts {
     (
-        e.x,
-        e.sigma,
-        e.observable,
+        e.states(),
+        e.sigmas(),
+        e.observability(),
         e.residual_rms_mps2,
         e.count,
         active,

@@ -89,19 +89,15 @@ pub fn vec3<F: accalign_core::Frame>(v: &[f64]) -> Vector<F> {
 /// `C_b^n` from a row-major 3×3 direction cosine matrix, checked to be a rotation:
 /// `max |Cᵀ C − I| ≤` [`ROTATION_TOL`] and `det C > 0`.
 pub fn rotation_from_dcm(arg: &str, m: &[f64]) -> Result<Rotation<Body, Ned>, CoreError> {
-    let c = Matrix3::from_row_slice(&m[..9]);
-    let err = (c.transpose() * c - Matrix3::identity()).abs().max();
-    let det = c.determinant();
-    let proper = err <= ROTATION_TOL && det > 0.0; // false for NaN
-    if !proper {
-        return Err(CoreError::invalid(
+    Rotation::from_matrix(Matrix3::from_row_slice(&m[..9]), ROTATION_TOL).map_err(|e| {
+        CoreError::invalid(
             arg,
             format_args!(
-                "must be a rotation matrix C_b^n (orthonormal, det +1): max|C^T C - I| = {err:e}, det = {det}"
+                "must be a rotation matrix C_b^n (orthonormal, det +1): max|C^T C - I| = {:e}, det = {}",
+                e.orthonormality_error, e.determinant
             ),
-        ));
-    }
-    Ok(Rotation::from_matrix_unchecked(c))
+        )
+    })
 }
 
 /// `C_b^n` from a Hamilton unit quaternion `q_nb` given as `(x, y, z, w)` (scalar last, as in

@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, VecDeque};
 
 use accalign_core::alignment::AlignmentEstimate;
 use accalign_core::compensate::{Compensated, Compensator};
-use accalign_core::frames::{Body, Ned, Rotation};
+use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation};
 use accalign_core::gravity::{GravityCache, MGAL_MPS2};
 use accalign_core::motion::NavState;
 use accalign_core::vertical::horizontal_specific_force_mps2;
@@ -358,7 +358,7 @@ impl<'a> Engine<'a> {
             Platform::Ned => Rotation::identity(),
             Platform::Track => {
                 let v = &state.v_ned_mps;
-                Rotation::from_roll_pitch_yaw(0.0, 0.0, v.east().atan2(v.north()))
+                Rotation::from_roll_pitch_yaw(RollPitchYaw::yaw(v.east().atan2(v.north())))
             }
         };
         Ok(mounting.and_then(&platform))

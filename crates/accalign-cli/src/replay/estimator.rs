@@ -103,8 +103,10 @@ impl Estimator {
     /// allows for residuals correlated in time, e.g. by the smoothing differentiator).
     fn with_robust_sigma(&self, mut est: AlignmentEstimate) -> AlignmentEstimate {
         let robust = self.scores.sigma(&self.accumulator, &est, &self.states);
-        for (s, rb) in est.sigma.iter_mut().zip(robust) {
-            *s = s.max(rb);
+        for (k, g) in est.groups_mut().into_iter().enumerate() {
+            for (s, rb) in g.sigma.iter_mut().zip(&robust[3 * k..3 * k + 3]) {
+                *s = s.max(*rb);
+            }
         }
         est
     }

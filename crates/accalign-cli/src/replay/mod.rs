@@ -19,7 +19,7 @@ use std::path::PathBuf;
 
 use accalign_core::Ellipsoid;
 use accalign_core::alignment::{AlignmentBounds, StateSelection};
-use accalign_core::frames::{Body, Rotation};
+use accalign_core::frames::{Body, RollPitchYaw, Rotation};
 use accalign_core::gravity::GravityModel;
 use accalign_core::motion::DModel;
 
@@ -71,11 +71,9 @@ pub fn mounting_from_degrees(
             "expected three finite angles ROLL,PITCH,YAW in degrees, got {roll_deg},{pitch_deg},{yaw_deg}"
         ));
     }
-    Ok(Rotation::from_roll_pitch_yaw(
-        roll_deg.to_radians(),
-        pitch_deg.to_radians(),
-        yaw_deg.to_radians(),
-    ))
+    Ok(Rotation::from_roll_pitch_yaw(RollPitchYaw::from_degrees(
+        roll_deg, pitch_deg, yaw_deg,
+    )))
 }
 
 /// Whole nanoseconds of a positive, finite number of seconds (the options' periods).

@@ -1,7 +1,7 @@
 //! The JSON records written on `/accalign/d_terms`, `/accalign/vertical` and
 //! `/accalign/alignment` (conventions §5); their JSON Schemas are in `schemas/`.
 
-use accalign_core::alignment::AlignmentEstimate;
+use accalign_core::alignment::{AlignmentEstimate, StateGroup};
 use accalign_core::compensate::Compensated;
 use accalign_core::frames::{Body, Ned, Vector};
 use accalign_core::gravity::MGAL_MPS2;
@@ -193,38 +193,26 @@ fn sigma3(s: &[f64]) -> [Option<f64>; 3] {
     core::array::from_fn(|i| s[i].is_finite().then_some(s[i]))
 }
 
-fn flags3(o: &[bool]) -> [bool; 3] {
-    [o[0], o[1], o[2]]
-}
-
 impl AlignmentRecord {
     /// The record of an estimate (states in FRD) in the input's `axes`.
     pub fn new(t_ns: u64, e: &AlignmentEstimate, axes: Axes, with_scale: bool) -> Self {
-        let part = |k: usize| [e.x[3 * k], e.x[3 * k + 1], e.x[3 * k + 2]];
-        let axes_sigma = |k: usize| {
-            let s = in_sensor_axes(part_sigma(e, k), axes).map(f64::abs);
-            sigma3(&s)
-        };
+        let axes_sigma = |g: &StateGroup| sigma3(&in_sensor_axes(g.sigma, axes).map(f64::abs));
         Self {
             timestamp: JsonTime::from_ns(t_ns),
             sensor_axes: axes,
             samples_used: e.count,
-            bias_mps2: in_sensor_axes(part(0), axes),
-            bias_sigma_mps2: axes_sigma(0),
-            misalignment_rad: in_sensor_axes(part(1), axes),
-            misalignment_sigma_rad: axes_sigma(1),
-            scale_factor_error: with_scale.then(|| part(2)),
-            scale_factor_error_sigma: with_scale.then(|| sigma3(&e.sigma[6..9])),
+            bias_mps2: in_sensor_axes(e.bias.value, axes),
+            bias_sigma_mps2: axes_sigma(&e.bias),
+            misalignment_rad: in_sensor_axes(e.misalignment.value, axes),
+            misalignment_sigma_rad: axes_sigma(&e.misalignment),
+            scale_factor_error: with_scale.then_some(e.scale_factor.value),
+            scale_factor_error_sigma: with_scale.then(|| sigma3(&e.scale_factor.sigma)),
             observable: Observable {
-                bias: flags3(&e.observable[0..3]),
-                misalignment: flags3(&e.observable[3..6]),
-                scale_factor: with_scale.then(|| flags3(&e.observable[6..9])),
+                bias: e.bias.observable,
+                misalignment: e.misalignment.observable,
+                scale_factor: with_scale.then_some(e.scale_factor.observable),
             },
             residual_rms_mps2: e.residual_rms_mps2,
         }
     }
-}
-
-fn part_sigma(e: &AlignmentEstimate, k: usize) -> [f64; 3] {
-    [e.sigma[3 * k], e.sigma[3 * k + 1], e.sigma[3 * k + 2]]
 }

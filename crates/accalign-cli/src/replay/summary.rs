@@ -10,7 +10,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use accalign_core::alignment::{AlignmentEstimate, STATES};
+use accalign_core::alignment::{AlignmentEstimate, STATES, StateGroup};
 use accalign_core::gravity::{MGAL_MPS2, STANDARD_GRAVITY_MPS2};
 use serde::Serialize;
 
@@ -175,10 +175,10 @@ fn topic(r: &Option<RoleChoice>) -> Option<String> {
     r.as_ref().map(|c| c.topic.clone())
 }
 
-fn triple(e: &AlignmentEstimate, k: usize, axes: Axes) -> ([f64; 3], [Option<f64>; 3]) {
-    let x = in_sensor_axes([e.x[3 * k], e.x[3 * k + 1], e.x[3 * k + 2]], axes);
-    let s = [e.sigma[3 * k], e.sigma[3 * k + 1], e.sigma[3 * k + 2]];
-    (x, s.map(|v| v.is_finite().then_some(v)))
+/// A group's values in the input's `axes` and its 1-sigma (none where not observable).
+fn triple(g: &StateGroup, axes: Axes) -> ([f64; 3], [Option<f64>; 3]) {
+    let x = in_sensor_axes(g.value, axes);
+    (x, g.sigma.map(|v| v.is_finite().then_some(v)))
 }
 
 impl Summary {
@@ -207,21 +207,16 @@ impl Summary {
         let (est, active) = (&fin.estimate, &fin.active);
         warnings.extend(physics_warnings(opts, r, est));
         let axes = r.sensor_axes;
-        let (bias, bias_sigma) = triple(est, 0, axes);
-        let (mis, mis_sigma) = triple(est, 1, axes);
+        let (bias, bias_sigma) = triple(&est.bias, axes);
+        let (mis, mis_sigma) = triple(&est.misalignment, axes);
         let with_scale = opts.states.scale_factor;
-        let (scale, scale_sigma) = triple(est, 2, Axes::Frd);
-        let o = |k: usize| {
-            [
-                est.observable[3 * k],
-                est.observable[3 * k + 1],
-                est.observable[3 * k + 2],
-            ]
-        };
-        let mut observable =
-            BTreeMap::from([("bias".to_owned(), o(0)), ("misalignment".to_owned(), o(1))]);
+        let (scale, scale_sigma) = triple(&est.scale_factor, Axes::Frd);
+        let mut observable = BTreeMap::from([
+            ("bias".to_owned(), est.bias.observable),
+            ("misalignment".to_owned(), est.misalignment.observable),
+        ]);
         if with_scale {
-            observable.insert("scale_factor".into(), o(2));
+            observable.insert("scale_factor".into(), est.scale_factor.observable);
         }
         let active_bounds = active_bounds(active, axes);
         let terms =
@@ -447,10 +442,11 @@ fn physics_warnings(
             100.0 * m
         ));
     }
-    if opts.states.misalignment && !est.observable[5] {
+    let [tilt_x, tilt_y, yaw] = est.misalignment.observable;
+    if opts.states.misalignment && !yaw {
         w.push("yaw misalignment (about the sensor z axis) is not observable: the log has no horizontal specific force (turns, accelerations); it is held at 0".into());
     }
-    let tilt_blind = opts.states.misalignment && (!est.observable[3] || !est.observable[4]);
+    let tilt_blind = opts.states.misalignment && (!tilt_x || !tilt_y);
     if tilt_blind {
         w.push("tilt misalignment and horizontal bias cannot be separated: the attitude barely changes in this log".into());
     }

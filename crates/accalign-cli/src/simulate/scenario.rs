@@ -32,7 +32,7 @@
 //! errors, the line and column). The command maps it to exit code 65 (malformed input data,
 //! conventions §6): the scenario is an input file, not a command-line argument.
 
-use accalign_core::frames::{Body, Rotation, Vector};
+use accalign_core::frames::{Body, RollPitchYaw, Rotation, Vector};
 use accalign_core::gravity::STANDARD_GRAVITY_MPS2;
 use accalign_core::sensor::{NonOrthogonality, TriadErrors};
 use nalgebra::Matrix3;
@@ -303,7 +303,11 @@ pub struct Angles {
 impl Angles {
     /// The rotation `C = Rz(ψ) Ry(θ) Rx(φ)`; for the mounting, `C_imu^vehicle` (both FRD).
     pub fn rotation(&self) -> Rotation<Body, Body> {
-        Rotation::from_roll_pitch_yaw(self.roll_rad, self.pitch_rad, self.yaw_rad)
+        Rotation::from_roll_pitch_yaw(RollPitchYaw {
+            roll_rad: self.roll_rad,
+            pitch_rad: self.pitch_rad,
+            yaw_rad: self.yaw_rad,
+        })
     }
 }
 

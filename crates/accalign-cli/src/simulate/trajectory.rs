@@ -19,7 +19,7 @@
 //! mounting (`C_imu^n = C_vehicle^n C_imu^vehicle`).
 
 use accalign_core::compensate::Compensator;
-use accalign_core::frames::{Body, Ned, Rotation, Vector};
+use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::gravity::normal_gravity_mps2;
 use accalign_core::motion::{
     NavState, PaperMotion, earth_rate_ned, radii_at_height_m, transport_rate_ned,
@@ -291,7 +291,11 @@ impl Trajectory {
         };
         let nav = NavState::from_paper(lat, lon, k.height.v, &motion);
         let ([roll, pitch, yaw], rates) = self.vehicle_euler(&k);
-        let c_vn = Rotation::<Body, Ned>::from_roll_pitch_yaw(roll, pitch, yaw);
+        let c_vn = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw {
+            roll_rad: roll,
+            pitch_rad: pitch,
+            yaw_rad: yaw,
+        });
         let c_bn = self.mounting.and_then(&c_vn);
         let w_nv = euler_rates_to_body(roll, pitch, rates);
         let w_nb = self.mounting.inverse() * w_nv;
