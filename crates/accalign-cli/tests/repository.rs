@@ -60,6 +60,23 @@ fn files(dir: &Path, exts: &[&str], out: &mut Vec<PathBuf>) {
     }
 }
 
+/// Each readable file of `files` with its path relative to the repository.
+fn texts(files: Vec<PathBuf>) -> Vec<(String, PathBuf, String)> {
+    let root = root();
+    files
+        .into_iter()
+        .filter_map(|file| {
+            let text = fs::read_to_string(&file).ok()?;
+            let rel = file
+                .strip_prefix(&root)
+                .unwrap_or(&file)
+                .display()
+                .to_string();
+            Some((rel, file, text))
+        })
+        .collect()
+}
+
 /// The code of the repository: Rust, Python, shell scripts, TOML.
 fn code_files() -> Vec<PathBuf> {
     let root = root();
@@ -132,15 +149,8 @@ fn no_path_in_the_code_leaves_the_repository() {
     let root = root();
     let mut escapes = Vec::new();
     // This file names the forbidden paths to test the guard itself.
-    for file in code_files().into_iter().filter(|f| !f.ends_with(file!())) {
-        let Ok(text) = fs::read_to_string(&file) else {
-            continue;
-        };
-        let rel = file
-            .strip_prefix(&root)
-            .unwrap_or(&file)
-            .display()
-            .to_string();
+    let files = code_files().into_iter().filter(|f| !f.ends_with(file!()));
+    for (rel, file, text) in texts(files.collect()) {
         for (n, line) in text.lines().enumerate() {
             if line.contains("/work/")
                 || line.contains("shared/data")
@@ -167,9 +177,9 @@ fn no_path_in_the_code_leaves_the_repository() {
 fn the_guard_sees_a_path_that_climbs_out() {
     let root = root();
     let file = root.join("crates/accalign-cli/tests/common/mod.rs");
-    let line = r#"Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")"#;
+    let line = r#"Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../outside/data")"#;
     let paths = climbing_paths(line);
-    assert_eq!(paths, ["../../../shared/data"]);
+    assert_eq!(paths, ["../../../outside/data"]);
     let resolved = normalize(&base_dir(&file, line).join(paths[0]));
     assert!(!resolved.starts_with(&root), "{}", resolved.display());
     let inside = normalize(&base_dir(&file, line).join("../../data/real"));
@@ -245,15 +255,7 @@ fn every_cited_section_exists() {
     files(&root.join("data"), &["md", "toml"], &mut readers);
     let mut missing = Vec::new();
     let mut count = 0;
-    for file in readers {
-        let Ok(text) = fs::read_to_string(&file) else {
-            continue;
-        };
-        let rel = file
-            .strip_prefix(&root)
-            .unwrap_or(&file)
-            .display()
-            .to_string();
+    for (rel, _, text) in texts(readers) {
         for (prefix, ids) in &docs {
             for id in citations(&text, prefix) {
                 count += 1;
