@@ -12,9 +12,10 @@
 //! those sums at any time: unconstrained by [`AlignmentAccumulator::solve_unconstrained`]
 //! (cheap, for a running estimate) or with bounds by `solve_bounded` (std, clarabel).
 
-use nalgebra::{SMatrix, SVector, SymmetricEigen, Vector3};
+use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::frames::{Body, Vector};
+use crate::lsq::{self, Sandwich, pseudo_inverse, restrict};
 use crate::math::sqrt;
 
 /// Number of states: bias (3), misalignment (3), scale-factor error (3).
@@ -54,6 +55,11 @@ impl StateSelection {
             1 => self.misalignment,
             _ => self.scale_factor,
         }
+    }
+
+    /// [`Self::includes`] for every state.
+    pub fn mask(&self) -> [bool; STATES] {
+        core::array::from_fn(|i| self.includes(i))
     }
 }
 
@@ -103,10 +109,6 @@ pub struct AlignmentEstimate {
     /// Number of samples summed.
     pub count: u64,
 }
-
-/// Relative eigenvalue of the correlation-scaled information below which the states in its
-/// eigenvector are called unobservable (|correlation| above 1 − 1e-4 between states).
-pub const OBSERVABILITY_THRESHOLD: f64 = 1e-4;
 
 impl AlignmentAccumulator {
     /// An empty accumulator.
@@ -276,22 +278,8 @@ impl AlignmentEstimate {
 /// navigation-derived acceleration smoothed over a window) it counts each batch, not each
 /// sample, as independent — in the direction of each state. Batches must be much longer than
 /// the correlation time. Constant memory, no_std.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BatchScores {
-    score: StateVec,
-    meat: Info,
-    batches: u64,
-}
-
-impl Default for BatchScores {
-    fn default() -> Self {
-        Self {
-            score: StateVec::zeros(),
-            meat: Info::zeros(),
-            batches: 0,
-        }
-    }
-}
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BatchScores(Sandwich<STATES>);
 
 impl BatchScores {
     /// Adds one sample's score, its residual taken under the (running) estimate `est`:
@@ -300,20 +288,19 @@ impl BatchScores {
     pub fn push(&mut self, est: &AlignmentEstimate, y: &Vector<Body>, f_true: &Vector<Body>) {
         let r = est.residual(y, f_true);
         for axis in 0..3 {
-            self.score += jacobian_row(axis, f_true.as_nalgebra()) * r.as_nalgebra()[axis];
+            self.0
+                .push(&jacobian_row(axis, f_true.as_nalgebra()), r.as_nalgebra()[axis]);
         }
     }
 
     /// Closes the current batch.
     pub fn end_batch(&mut self) {
-        self.meat += self.score * self.score.transpose();
-        self.score = StateVec::zeros();
-        self.batches += 1;
+        self.0.end_batch();
     }
 
     /// Number of closed batches.
     pub fn batches(&self) -> u64 {
-        self.batches
+        self.0.batches()
     }
 
     /// The 1-sigma of `est` from the sandwich `H⁻¹ G H⁻¹` over the observable states of
@@ -326,25 +313,18 @@ impl BatchScores {
         sel: &StateSelection,
     ) -> [f64; STATES] {
         let sigma = est.sigmas();
-        if self.batches < 5 {
+        if self.batches() < 5 {
             return sigma;
         }
         let (h, g) = acc.normal_equations(sel);
         let (h_obs, _) = restrict(&h, &g, &est.observability());
-        let p = pseudo_inverse(&h_obs);
-        let cov = p * self.meat * p;
-        core::array::from_fn(|i| {
-            if sigma[i].is_nan() {
-                f64::NAN
-            } else {
-                sqrt(cov[(i, i)].max(0.0))
-            }
-        })
+        let robust = self.0.sigma(&pseudo_inverse(&h_obs));
+        core::array::from_fn(|i| if sigma[i].is_nan() { f64::NAN } else { robust[i] })
     }
 }
 
 /// Row `axis` of the Jacobian of `y = b + μ × f + diag(f) s` with respect to `(b, μ, s)`.
-fn jacobian_row(axis: usize, f: &Vector3<f64>) -> StateVec {
+pub(crate) fn jacobian_row(axis: usize, f: &Vector3<f64>) -> StateVec {
     let mut j = StateVec::zeros();
     j[axis] = 1.0;
     // (μ × f)_axis = μ · (f × e_axis)
@@ -355,53 +335,9 @@ fn jacobian_row(axis: usize, f: &Vector3<f64>) -> StateVec {
     j
 }
 
-/// Which selected states the information matrix `h` determines. A state is unobservable when
-/// its column is (numerically) zero, or when it takes part (weight > 1/4) in an eigenvector of
-/// the correlation-scaled information whose eigenvalue is below [`OBSERVABILITY_THRESHOLD`]
-/// times the largest — e.g. a yaw misalignment without horizontal specific force, or a
-/// horizontal bias against a tilt when the attitude never changes.
-pub fn observability(h: &Info, sel: &StateSelection) -> [bool; STATES] {
-    let max_diag = (0..STATES).map(|i| h[(i, i)]).fold(0.0, f64::max);
-    let mut obs: [bool; STATES] =
-        core::array::from_fn(|i| sel.includes(i) && h[(i, i)] > 1e-12 * max_diag && max_diag > 0.0);
-    let scale =
-        SVector::<f64, STATES>::from_fn(|i, _| if obs[i] { 1.0 / sqrt(h[(i, i)]) } else { 0.0 });
-    let corr = Info::from_fn(|i, j| h[(i, j)] * scale[i] * scale[j]);
-    let eig = SymmetricEigen::new(corr);
-    let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
-    for (k, &l) in eig.eigenvalues.iter().enumerate() {
-        let weak = l < OBSERVABILITY_THRESHOLD * lmax;
-        let v = eig.eigenvectors.column(k);
-        for i in 0..STATES {
-            if weak && obs[i] && v[i] * v[i] > 0.25 {
-                obs[i] = false;
-            }
-        }
-    }
-    obs
-}
-
-/// `h` and `g` with the rows and columns of unobservable states zeroed.
-fn restrict(h: &Info, g: &StateVec, keep: &[bool; STATES]) -> (Info, StateVec) {
-    let h = Info::from_fn(|i, j| if keep[i] && keep[j] { h[(i, j)] } else { 0.0 });
-    let g = StateVec::from_fn(|i, _| if keep[i] { g[i] } else { 0.0 });
-    (h, g)
-}
-
-/// Inverse on the subspace of non-zero rows (zero rows and columns stay zero).
-fn pseudo_inverse(h: &Info) -> Info {
-    let keep: [bool; STATES] = core::array::from_fn(|i| h[(i, i)] > 0.0);
-    let padded = Info::from_fn(|i, j| {
-        if keep[i] {
-            h[(i, j)]
-        } else if i == j {
-            1.0
-        } else {
-            0.0
-        }
-    });
-    let inv = padded.try_inverse().unwrap_or_else(Info::zeros);
-    Info::from_fn(|i, j| if keep[i] && keep[j] { inv[(i, j)] } else { 0.0 })
+/// Which selected states the information matrix `h` determines ([`lsq::observable`]).
+fn observability(h: &Info, sel: &StateSelection) -> [bool; STATES] {
+    lsq::observable(h, &sel.mask())
 }
 
 #[cfg(feature = "std")]

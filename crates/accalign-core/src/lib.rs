@@ -36,9 +36,11 @@ pub mod compensate;
 pub mod earth;
 pub mod frames;
 pub mod gravity;
+pub mod lsq;
 pub mod math;
 pub mod motion;
 pub mod names;
+pub mod transfer;
 pub mod sensitivity;
 pub mod sensor;
 #[cfg(feature = "std")]
