@@ -104,13 +104,6 @@ impl<const N: usize> Sandwich<N> {
         self.score += j * r;
     }
 
-    /// Adds the score of a sparse row: the Jacobian values `val` at the states `idx`.
-    pub fn push_sparse(&mut self, idx: &[usize], val: &[f64], r: f64) {
-        for (&i, &v) in idx.iter().zip(val) {
-            self.score[i] += v * r;
-        }
-    }
-
     /// Closes the current batch.
     pub fn end_batch(&mut self) {
         self.meat += self.score * self.score.transpose();

@@ -163,17 +163,38 @@ pub struct AttitudeStep {
     pub reference: Rotation<Body, Ned>,
 }
 
-/// One attitude-matching row triple: the corrected difference `z` (rad, NED) and its Jacobian.
+/// One attitude-matching row triple: the change of the corrected difference `z` (rad, NED)
+/// since the previous epoch of its window, and its Jacobian. Increments of `z` carry independent
+/// increments of the gyro's angle random walk, so rows of equal epochs weigh equally (the
+/// least squares of a random walk, theory §12.2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AttitudeRow {
-    /// `z + [C_b^n(t0) − C_b^n(t)] μ̂ + (∫C dt) b̂_g` (rad, NED).
+    /// Change of `z + [C_b^n(t0) − C_b^n(t)] μ̂ + (∫C dt) b̂_g` (rad, NED).
     pub z: Vector3<f64>,
-    /// `∂z/∂μ = C_b^n(t0) − C_b^n(t)`.
+    /// Its derivative by μ, the change of `C_b^n(t0) − C_b^n(t)`.
     pub d_misalignment: Matrix3<f64>,
-    /// `∂z/∂b_g = ∫ C_b^n dt` (s).
+    /// Its derivative by b_g, the change of `∫ C_b^n dt` (s).
     pub d_gyro_bias: Matrix3<f64>,
-    /// `∂z/∂δτ = w(t0) − w(t)` (rad/s).
+    /// Its derivative by δτ, the change of `w(t0) − w(t)` (rad/s).
     pub d_time_offset: Vector3<f64>,
+}
+
+impl AttitudeRow {
+    const ZERO: Self = Self {
+        z: Vector3::new(0.0, 0.0, 0.0),
+        d_misalignment: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        d_gyro_bias: Matrix3::new(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0),
+        d_time_offset: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    fn minus(&self, o: &Self) -> Self {
+        Self {
+            z: self.z - o.z,
+            d_misalignment: self.d_misalignment - o.d_misalignment,
+            d_gyro_bias: self.d_gyro_bias - o.d_gyro_bias,
+            d_time_offset: self.d_time_offset - o.d_time_offset,
+        }
+    }
 }
 
 /// What one step gave.
@@ -181,6 +202,8 @@ pub struct AttitudeRow {
 pub enum MatchOutcome {
     /// A new window started at this step (no row).
     Started,
+    /// Integrating towards the next epoch (no row).
+    Integrating,
     /// A row; `window_end` when the window closed with it.
     Row {
         /// The row.
@@ -214,6 +237,9 @@ struct Window {
     previous: Matrix3<f64>,
     integral: Matrix3<f64>,
     elapsed_s: f64,
+    /// The cumulative row at the last epoch (zero at the start).
+    last: AttitudeRow,
+    last_epoch_s: f64,
 }
 
 /// Integrates the gyro against the reference on consecutive windows (theory §12.2). Constant
@@ -221,15 +247,18 @@ struct Window {
 #[derive(Clone, Copy, Debug)]
 pub struct AttitudeMatcher {
     window_s: f64,
+    epoch_s: f64,
     max_mismatch_rad: f64,
     window: Option<Window>,
 }
 
 impl AttitudeMatcher {
-    /// Windows of `window_s` seconds; a difference beyond `max_mismatch_rad` restarts.
-    pub fn new(window_s: f64, max_mismatch_rad: f64) -> Self {
+    /// Windows of `window_s` seconds with a row every `epoch_s` seconds; a difference beyond
+    /// `max_mismatch_rad` restarts.
+    pub fn new(window_s: f64, epoch_s: f64, max_mismatch_rad: f64) -> Self {
         Self {
             window_s,
+            epoch_s,
             max_mismatch_rad,
             window: None,
         }
@@ -255,6 +284,8 @@ impl AttitudeMatcher {
                 previous: c,
                 integral: Matrix3::zeros(),
                 elapsed_s: 0.0,
+                last: AttitudeRow::ZERO,
+                last_epoch_s: 0.0,
             });
             return MatchOutcome::Started;
         };
@@ -272,14 +303,20 @@ impl AttitudeMatcher {
             self.push(step, feedback);
             return MatchOutcome::Mismatch(angle);
         }
+        let window_end = win.elapsed_s >= self.window_s;
+        if !window_end && win.elapsed_s - win.last_epoch_s < self.epoch_s {
+            return MatchOutcome::Integrating;
+        }
         let d_misalignment = win.c0 - c;
-        let row = AttitudeRow {
+        let cumulative = AttitudeRow {
             z: z + d_misalignment * fb.misalignment + win.integral * fb.gyro_bias,
             d_misalignment,
             d_gyro_bias: win.integral,
             d_time_offset: win.w0 - body_rate_ned(step, &c, &win.e_hat, &fb.gyro_bias),
         };
-        let window_end = win.elapsed_s >= self.window_s;
+        let row = cumulative.minus(&win.last);
+        win.last = cumulative;
+        win.last_epoch_s = win.elapsed_s;
         if window_end {
             self.window = None;
             self.push(step, feedback);
@@ -299,32 +336,41 @@ fn body_rate_ned(
         - step.omega_in_radps.as_nalgebra()
 }
 
-/// The sparse rows of one specific-force sample (theory §12.1, second line): per axis the
-/// joint-state indices and Jacobian values, and the residual `y = f_meas − f_true − L r₀`.
+/// The sparse rows of one specific-force sample (theory §12.1, second line, and §12.3): per
+/// axis the joint-state indices and Jacobian values, and the residual `y = f_meas − f_true − L r₀`.
+/// A reading stamped late by δτ is the specific force of `t − δτ`: `∂y/∂δτ = −ḟ`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct AccelRows {
     /// Residual per axis (m/s²).
     pub y: [f64; 3],
     /// Joint-state indices of the non-zero Jacobian entries, per axis.
-    pub index: [[usize; 8]; 3],
+    pub index: [[usize; 9]; 3],
     /// Jacobian values, per axis.
-    pub value: [[f64; 8]; 3],
+    pub value: [[f64; 9]; 3],
 }
 
 impl AccelRows {
-    /// The rows of `y = f_meas − f_true` (m/s²), the expected specific force `f_true` and the
-    /// lever-arm matrix `l` ([`lever_arm_matrix`]) at a lever arm `r0` (m) held fixed.
-    pub fn new(y: &Vector<Body>, f_true: &Vector<Body>, l: &Matrix3<f64>, r0: &Vector3<f64>) -> Self {
+    /// The rows of `y = f_meas − f_true` (m/s²), the expected specific force `f_true`, its
+    /// rate `f_dot` (m/s³) and the lever-arm matrix `l` ([`lever_arm_matrix`]) at a lever arm
+    /// `r0` (m) held fixed.
+    pub fn new(
+        y: &Vector<Body>,
+        f_true: &Vector<Body>,
+        f_dot: &Vector<Body>,
+        l: &Matrix3<f64>,
+        r0: &Vector3<f64>,
+    ) -> Self {
         let y = y.as_nalgebra() - l * r0;
         let mut rows = Self {
             y: [y.x, y.y, y.z],
-            index: [[0; 8]; 3],
-            value: [[0.0; 8]; 3],
+            index: [[0; 9]; 3],
+            value: [[0.0; 9]; 3],
         };
         for axis in 0..3 {
             let j = jacobian_row(axis, f_true.as_nalgebra());
             let la = JointState::LeverArm as usize;
-            rows.index[axis] = [axis, 3, 4, 5, 6 + axis, la, la + 1, la + 2];
+            let tau = JointState::TimeOffset as usize;
+            rows.index[axis] = [axis, 3, 4, 5, 6 + axis, la, la + 1, la + 2, tau];
             rows.value[axis] = [
                 1.0,
                 j[3],
@@ -334,6 +380,7 @@ impl AccelRows {
                 l[(axis, 0)],
                 l[(axis, 1)],
                 l[(axis, 2)],
+                -f_dot.as_nalgebra()[axis],
             ];
         }
         rows
@@ -470,14 +517,27 @@ impl TransferAccumulator {
         finite
     }
 
+    /// Adds the sums of another accumulator (e.g. of one batch).
+    pub fn merge(&mut self, other: &Self) {
+        for (g, o) in [(&mut self.accel, &other.accel), (&mut self.attitude, &other.attitude)] {
+            g.info += o.info;
+            g.rhs += o.rhs;
+            g.yy += o.yy;
+            g.rows += o.rows;
+        }
+    }
+
+    /// The weighted score `Σ Jᵀ w r` of these rows at `sol`: `w_a (g_a − H_a x) + w_g (g_g −
+    /// H_g x)`, for the batch sandwich ([`lsq::Sandwich`]) with the final estimate.
+    pub fn score(&self, sol: &TransferSolution) -> JointVector {
+        let (wa, wg) = sol.weights;
+        (self.accel.rhs - self.accel.info * sol.x) * wa
+            + (self.attitude.rhs - self.attitude.info * sol.x) * wg
+    }
+
     /// Number of specific-force samples and attitude rows summed.
     pub fn counts(&self) -> (u64, u64) {
         (self.accel.rows / 3, self.attitude.rows / 3)
-    }
-
-    /// The Jacobian values of a row scaled by a weight, for [`lsq::Sandwich::push_sparse`].
-    pub fn attitude_score(row: &AttitudeRow, k: usize, weight: f64) -> ([usize; 7], [f64; 7]) {
-        (ATTITUDE_INDEX, row.values(k).map(|v| v * weight))
     }
 
     /// The least-squares solution of the selected states, each group weighted by the inverse
@@ -629,9 +689,8 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
     }
 
     /// The lag `τ` (s) at which `a(t)` best matches `b(t − τ)` (`a` late by τ), refined by a
-    /// parabola through the peak of the correlation coefficient, and that coefficient; `None`
-    /// without enough overlapping data or with the peak at the edge of the range.
-    pub fn best_lag(&mut self) -> Option<(f64, f64)> {
+    /// parabola through the peak of the correlation coefficient.
+    pub fn best_lag(&mut self) -> LagPeak {
         let newest = self.newest[0].min(self.newest[1]);
         self.finish_through(newest.saturating_sub(self.lags));
         let n_lags = (2 * self.lags + 1) as usize;
@@ -640,16 +699,40 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
             let den = sqrt((aa - a * a / n) * (bb - b * b / n));
             if n > 10.0 && den > 0.0 { (ab - a * b / n) / den } else { f64::NAN }
         };
-        let (best, peak) = (0..n_lags)
+        let Some((best, peak)) = (0..n_lags)
             .map(|l| (l, rho(l)))
             .filter(|(_, r)| r.is_finite())
-            .max_by(|x, y| x.1.total_cmp(&y.1))?;
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+        else {
+            return LagPeak::NoPeak;
+        };
+        let lag = |l: f64| (l - self.lags as f64) * self.cell_s;
         if best == 0 || best + 1 == n_lags {
-            return None;
+            return LagPeak::AtEdge(lag(best as f64));
         }
         let (r0, r2) = (rho(best - 1), rho(best + 1));
         let den = r0 - 2.0 * peak + r2;
         let shift = if den < 0.0 { 0.5 * (r0 - r2) / den } else { 0.0 };
-        Some(((best as f64 - self.lags as f64 + shift) * self.cell_s, peak))
+        LagPeak::Found {
+            lag_s: lag(best as f64 + shift),
+            correlation: peak,
+        }
     }
+}
+
+/// What [`LagCorrelator::best_lag`] found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LagPeak {
+    /// A peak inside the range: the lag (s) and the correlation coefficient there.
+    Found {
+        /// Lag (s).
+        lag_s: f64,
+        /// Correlation coefficient at the peak.
+        correlation: f64,
+    },
+    /// The best correlation lies at the edge of the range (lag in s): the true one may be
+    /// beyond it.
+    AtEdge(f64),
+    /// Not enough overlapping data.
+    NoPeak,
 }

@@ -5,7 +5,7 @@
 use accalign_core::alignment::StateSelection;
 use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::transfer::{
-    AttitudeMatcher, AttitudeStep, Feedback, JointState, LagCorrelator, MatchOutcome, TransferAccumulator,
+    AttitudeMatcher, AttitudeStep, Feedback, JointState, LagCorrelator, LagPeak, MatchOutcome, TransferAccumulator,
     TransferSelection, coning_increment, rate_increment, rotation_from_vector,
     vector_from_rotation,
 };
@@ -43,7 +43,7 @@ struct Truth {
 /// with `feedback` the true gyro bias is removed before integration.
 fn solve(truth: &Truth, feedback: bool) -> accalign_core::transfer::TransferSolution {
     let dt = 0.01;
-    let mut matcher = AttitudeMatcher::new(2.0, 0.1);
+    let mut matcher = AttitudeMatcher::new(2.0, 0.05, 0.1);
     let mut acc = TransferAccumulator::default();
     let b = Vector::<Body>::from_nalgebra(truth.bias);
     for k in 1..6000 {
@@ -102,7 +102,7 @@ fn attitude_matching_recovers_mounting_gyro_bias_and_time_offset() {
     // 1 ms: 8e-8 rad), which is why the replay corrects the stamps by the coarse offset first.
     for (tau, tol_mu, tol_bg, tol_tau) in [
         (0.004, 3e-6, 5e-7, 2e-7),
-        (0.001, 2e-7, 2e-8, 5e-9),
+        (0.001, 2e-7, 5e-8, 5e-9),
         (0.0, 1e-12, 1e-12, 1e-12),
     ] {
         let truth = Truth {
@@ -214,7 +214,21 @@ fn lag_correlator_finds_a_known_delay() {
             c.push(1, t, signal(t));
         }
     }
-    let (found, rho) = c.best_lag().unwrap();
-    assert!((found - lag).abs() < 0.003, "{found}");
-    assert!(rho > 0.99);
+    let LagPeak::Found {
+        lag_s,
+        correlation,
+    } = c.best_lag()
+    else {
+        panic!("no peak")
+    };
+    assert!((lag_s - lag).abs() < 0.003, "{lag_s}");
+    assert!(correlation > 0.99);
+    // A lag beyond the range shows at its edge.
+    let mut far = LagCorrelator::<256>::new(0.01, 0.05).unwrap();
+    for k in 0..20_000 {
+        let t = k as f64 * 0.005;
+        far.push(0, t, signal(t - lag));
+        far.push(1, t, signal(t));
+    }
+    assert!(matches!(far.best_lag(), LagPeak::AtEdge(l) if (l - 0.05).abs() < 1e-12));
 }

@@ -39,6 +39,17 @@ Without an attitude channel the IMU's own orientation is used, else the triad is
 on a level platform aligned with NED or with the ground track (--platform), and the estimate is \
 then its tilt and rotation relative to that platform.
 
+With a reference attitude channel (an INS, odometry orientation) and angular rates in the IMU \
+messages, the gyros are integrated against the reference on windows of a few seconds \
+(transfer alignment, theory §12): the mounting angles that specific force alone misses, the \
+gyro bias and the time offset of the IMU stamps (found first by correlation within \
+--max-time-offset, then refined) are estimated jointly with the accelerometer states, with the \
+lever arm of --lever-arm (or estimated with --estimate-lever-arm). --no-gyros gives the \
+estimate from specific force alone; the summary names the method used and why. Example, an \
+IMU 0.8 m behind and 0.3 m left of the INS, in the IMU message axes (FLU):
+
+    accalign replay drive.mcap --lever-arm=-0.8,0.3,0 --max-time-offset 0.2
+
 The output (zstd MCAP) holds /accalign/{imu_compensated, motion_accel, d_terms, vertical, \
 alignment} and the input channels (unless --no-copy-input). It is written to a temporary file \
 beside the target and renamed on success; the input is never modified.";
@@ -127,6 +138,38 @@ pub struct ReplayArgs {
     /// Period of the running estimate on /accalign/alignment (seconds of log time).
     #[arg(long, value_name = "SECONDS", default_value_t = 1.0, value_parser = parse_positive_seconds)]
     pub alignment_period: f64,
+    /// Estimate from specific force alone: do not integrate the gyros against the reference
+    /// attitude.
+    #[arg(long)]
+    pub no_gyros: bool,
+    /// Search range of the time offset of the IMU stamps against the reference (seconds; 0:
+    /// take the stamps as they are).
+    #[arg(long, value_name = "SECONDS", default_value_t = 0.5, value_parser = parse_time_offset)]
+    pub max_time_offset: f64,
+    /// Position of the IMU relative to the reference point of the attitude and position data,
+    /// X,Y,Z in metres in the IMU message axes (FLU for ROS).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_lever_arm, allow_hyphen_values = true)]
+    pub lever_arm: Option<[f64; 3]>,
+    /// Estimate the lever arm (needs angular acceleration: roll swings, manoeuvres), starting
+    /// from --lever-arm.
+    #[arg(long)]
+    pub estimate_lever_arm: bool,
+}
+
+fn parse_time_offset(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if (0.0..=10.0).contains(&v) => Ok(v),
+        _ => Err(format!("expected a number of seconds in [0, 10], got '{s}'")),
+    }
+}
+
+fn parse_lever_arm(s: &str) -> std::result::Result<[f64; 3], String> {
+    let r = parse_triple(s, "X,Y,Z in metres")?;
+    if r.iter().all(|c| c.is_finite() && c.abs() <= 100.0) {
+        Ok(r)
+    } else {
+        Err(format!("expected three finite lengths X,Y,Z within ±100 m, got '{s}'"))
+    }
 }
 
 fn parse_positive(s: &str) -> std::result::Result<f64, String> {
@@ -136,19 +179,20 @@ fn parse_positive(s: &str) -> std::result::Result<f64, String> {
     }
 }
 
-/// Parses `ROLL,PITCH,YAW` in degrees.
-pub fn parse_mounting(s: &str) -> std::result::Result<Rotation<Body, Body>, String> {
+/// Three comma-separated numbers; `what` names them in the error.
+fn parse_triple(s: &str, what: &str) -> std::result::Result<[f64; 3], String> {
     let v: Vec<f64> = s
         .split(',')
         .map(|p| p.trim().parse::<f64>())
         .collect::<std::result::Result<_, _>>()
-        .map_err(|_| format!("expected ROLL,PITCH,YAW in degrees, got '{s}'"))?;
-    match v.as_slice() {
-        [r, p, y] => mounting_from_degrees(*r, *p, *y),
-        _ => Err(format!(
-            "expected three finite angles ROLL,PITCH,YAW in degrees, got '{s}'"
-        )),
-    }
+        .map_err(|_| format!("expected {what}, got '{s}'"))?;
+    <[f64; 3]>::try_from(v).map_err(|_| format!("expected three numbers {what}, got '{s}'"))
+}
+
+/// Parses `ROLL,PITCH,YAW` in degrees.
+pub fn parse_mounting(s: &str) -> std::result::Result<Rotation<Body, Body>, String> {
+    let [r, p, y] = parse_triple(s, "ROLL,PITCH,YAW in degrees")?;
+    mounting_from_degrees(r, p, y)
 }
 
 impl ReplayArgs {
@@ -173,6 +217,10 @@ impl ReplayArgs {
         o.gravity_model = self.gravity;
         o.d_model = self.d_model;
         o.progress = ctx.progress;
+        o.gyros = !self.no_gyros;
+        o.max_time_offset_s = self.max_time_offset;
+        o.lever_arm_m = self.lever_arm.unwrap_or_default();
+        o.estimate_lever_arm = self.estimate_lever_arm;
         Ok(o)
     }
 

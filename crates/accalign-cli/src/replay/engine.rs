@@ -10,7 +10,9 @@ use accalign_core::gravity::{GravityCache, MGAL_MPS2};
 use accalign_core::motion::NavState;
 use accalign_core::vertical::horizontal_specific_force_mps2;
 
-use super::estimator::Estimator;
+use super::estimator::{Estimator, FinalEstimate};
+use super::method::{Choice, Method};
+use super::transfer::{Transfer, TransferSample};
 use super::nav::{AttitudeSeries, NavMiss, NavTrack, TimeNs};
 use super::records::{AlignmentRecord, VelocitySource};
 use super::{Platform, ReplayOptions};
@@ -164,15 +166,20 @@ pub struct Engine<'a> {
     pending: VecDeque<(ImuSample, LogMessage)>,
     next_alignment_ns: Option<TimeNs>,
     last_nav_ns: [Option<TimeNs>; 3],
-    /// The estimate of the triad's errors, fed with every compensated sample.
+    /// The estimate of the triad's errors from specific force alone, fed with every compensated
+    /// sample when the gyros are not used.
     pub estimator: Estimator,
+    /// The estimate with the gyros (theory §12), when the method uses them.
+    pub transfer: Option<Transfer>,
+    /// The coarse time offset subtracted from the IMU stamps for the navigation lookup (ns).
+    time_shift_ns: i64,
     /// Counters and statistics.
     pub result: EngineResult,
 }
 
 impl<'a> Engine<'a> {
     /// A new engine for the detected `roles`.
-    pub fn new(opts: &'a ReplayOptions, roles: &'a Roles) -> Result<Self> {
+    pub fn new(opts: &'a ReplayOptions, roles: &'a Roles, method: &Choice) -> Result<Self> {
         if roles.position.is_none() && opts.position.is_none() {
             return Err(Error::channel(
                 "no position: the log has no fix channel (NavSatFix, accalign.NavState, foxglove.LocationFix); give --position LAT,LON,H",
@@ -194,6 +201,14 @@ impl<'a> Engine<'a> {
             next_alignment_ns: None,
             last_nav_ns: [None; 3],
             estimator: Estimator::new(opts.states, opts.bounds, opts.nav.half_window_ns),
+            transfer: match &method.method {
+                Method::SpecificForceAttitude(t) => Some(Transfer::new(*t)),
+                Method::SpecificForce(_) => None,
+            },
+            time_shift_ns: match &method.method {
+                Method::SpecificForceAttitude(t) => (t.coarse_time_offset_s * 1e9).round() as i64,
+                Method::SpecificForce(_) => 0,
+            },
             result: EngineResult::default(),
         })
     }
@@ -273,15 +288,26 @@ impl<'a> Engine<'a> {
         self.attitudes.close();
         self.drain(sink)?;
         if let Some((_, last)) = self.result.span_ns {
-            let est = self.estimator.estimate();
+            let est = match &mut self.transfer {
+                Some(t) => t.update(),
+                None => self.estimator.estimate(),
+            };
             sink.alignment(last, &self.record(last, &est))?;
         }
         Ok(())
     }
 
+    /// The final estimate of the method in use, after [`Self::finish`].
+    pub fn finish_estimate(&mut self, method: Choice) -> FinalEstimate {
+        match &mut self.transfer {
+            Some(t) => FinalEstimate::with_gyros(t.finish(), t.mismatches, method),
+            None => self.estimator.finish(method),
+        }
+    }
+
     fn drain(&mut self, sink: &mut dyn Sink) -> Result<()> {
         while let Some((imu, _)) = self.pending.front() {
-            let t = imu.time.time_ns;
+            let t = imu.time.time_ns.saturating_add_signed(-self.time_shift_ns);
             match self.resolve(t, imu) {
                 Err(NavMiss::Wait) => break,
                 Err(miss) => {
@@ -379,7 +405,20 @@ impl<'a> Engine<'a> {
             .comp
             .compensate_cached(&mut self.gravity, &c_bn, &state, &f);
         let expected = out.expected_mps2;
-        self.estimator.push(t, &(f - expected), &expected);
+        match &mut self.transfer {
+            Some(tr) => tr.push(
+                &TransferSample {
+                    t_ns: t.saturating_add_signed(-self.time_shift_ns),
+                    y: f - expected,
+                    f: expected,
+                    rate: imu.angular_rate_radps,
+                    c_bn: &c_bn,
+                    state: &state,
+                },
+                &self.opts.ellipsoid,
+            ),
+            None => self.estimator.push(t, &(f - expected), &expected),
+        }
         self.result.imu_compensated += 1;
         self.result.norm_sums.0 += f.norm();
         self.result.norm_sums.1 += expected.norm();
@@ -417,7 +456,10 @@ impl<'a> Engine<'a> {
             .get_or_insert(t.saturating_add(period));
         if t >= next {
             self.next_alignment_ns = Some(t.saturating_add(period));
-            let est = self.estimator.update();
+            let est = match &mut self.transfer {
+                Some(tr) => tr.update(),
+                None => self.estimator.update(),
+            };
             sink.alignment(t, &self.record(t, &est))?;
         }
         Ok(())

@@ -7,7 +7,9 @@ use accalign_core::alignment::{
 };
 use accalign_core::frames::{Body, Vector};
 
+use super::method::Choice;
 use super::nav::TimeNs;
+use super::transfer::TransferEstimate;
 
 /// The shortest batch of the sandwich 1-sigma (ns).
 const MIN_BATCH_NS: u64 = 5_000_000_000;
@@ -24,6 +26,37 @@ pub struct FinalEstimate {
     pub solve_failure: Option<String>,
     /// Batches of the sandwich 1-sigma (below 5 only the white-noise one counts).
     pub sigma_batches: u64,
+    /// The method and why it was chosen.
+    pub method: Choice,
+    /// The states only the gyros give, when they were used (theory §12).
+    pub gyros: Option<GyroStates>,
+}
+
+/// The states of the estimate with gyros beyond the accelerometer's (theory §12.5).
+#[derive(Clone, Debug)]
+pub struct GyroStates {
+    /// Gyro bias, lever arm, time offset, residual and reasons.
+    pub estimate: TransferEstimate,
+    /// Attitude windows dropped because the reference and the gyro disagreed, and the largest
+    /// disagreement (rad).
+    pub mismatches: (u64, f64),
+}
+
+impl FinalEstimate {
+    /// The final estimate with gyros (unconstrained: no bounds are applied).
+    pub fn with_gyros(estimate: TransferEstimate, mismatches: (u64, f64), method: Choice) -> Self {
+        Self {
+            estimate: estimate.accel,
+            active: [None; STATES],
+            solve_failure: None,
+            sigma_batches: estimate.batches,
+            method,
+            gyros: Some(GyroStates {
+                estimate,
+                mismatches,
+            }),
+        }
+    }
 }
 
 /// Accumulates the compensated samples of a replay and solves for the triad's errors.
@@ -84,8 +117,8 @@ impl Estimator {
     }
 
     /// The bounded solve of everything pushed (clarabel), falling back to the unconstrained
-    /// estimate when it fails.
-    pub fn finish(&self) -> FinalEstimate {
+    /// estimate when it fails; `method` says why this estimate was made.
+    pub fn finish(&self, method: Choice) -> FinalEstimate {
         let (estimate, active, solve_failure) =
             match self.accumulator.solve_bounded(&self.states, &self.bounds) {
                 Ok(b) => (self.with_robust_sigma(b.estimate), b.active, None),
@@ -96,6 +129,8 @@ impl Estimator {
             active,
             solve_failure,
             sigma_batches: self.scores.batches(),
+            method,
+            gyros: None,
         }
     }
 

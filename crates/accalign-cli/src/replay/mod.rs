@@ -10,10 +10,12 @@ pub mod arrays;
 pub mod engine;
 pub mod estimator;
 pub mod file;
+pub mod method;
 pub mod nav;
 pub mod output;
 pub mod records;
 pub mod summary;
+pub mod transfer;
 
 use std::path::PathBuf;
 
@@ -119,6 +121,14 @@ pub struct ReplayOptions {
     pub d_model: DModel,
     /// Draw a progress bar on stderr (when it is a terminal).
     pub progress: bool,
+    /// Use the gyros against the reference attitude when the log has both (theory §12).
+    pub gyros: bool,
+    /// Search range of the coarse time offset of the IMU stamps (s); 0: none.
+    pub max_time_offset_s: f64,
+    /// Lever arm of the IMU from the reference point, in the IMU message axes (m).
+    pub lever_arm_m: [f64; 3],
+    /// Estimate the lever arm (else it is held at `lever_arm_m`).
+    pub estimate_lever_arm: bool,
 }
 
 impl ReplayOptions {
@@ -145,6 +155,10 @@ impl ReplayOptions {
             gravity_model: GravityModel::ClosedForm,
             d_model: DModel::Exact,
             progress: true,
+            gyros: true,
+            max_time_offset_s: 0.5,
+            lever_arm_m: [0.0; 3],
+            estimate_lever_arm: false,
         }
     }
 }
@@ -165,7 +179,8 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
         None
     };
     let progress = Progress::new(opts.progress, total, "replay");
-    let mut engine = Engine::new(opts, &roles)?;
+    let method = method::choose(opts, &input, &roles)?;
+    let mut engine = Engine::new(opts, &roles, &method)?;
     sink.begin(input.info())?;
     while let Some(item) = stream.next() {
         crate::interrupt::check()?;
@@ -182,7 +197,7 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
             summary::rejection_text(&summary::rejection_counts(&engine.result.rejected))
         )));
     }
-    let estimate = engine.estimator.finish();
+    let estimate = engine.finish_estimate(method);
     summary::Summary::build(
         opts,
         input.info(),

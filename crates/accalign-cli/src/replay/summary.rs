@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use super::ReplayOptions;
 use super::engine::{EngineResult, Rejected, TermStats, scale_mismatch};
-use super::estimator::FinalEstimate;
+use super::estimator::{FinalEstimate, GyroStates};
 use super::records::in_sensor_axes;
 use crate::error::Result;
 use crate::input::{LogInfo, RoleChoice, Roles, StreamStats};
@@ -97,6 +97,25 @@ pub struct Estimate {
     pub observable: BTreeMap<String, [bool; 3]>,
     /// States at a bound, e.g. `misalignment_z:upper`.
     pub active_bounds: Vec<String>,
+    /// Gyro bias b_g (rad/s); null when the gyros are not used.
+    pub gyro_bias_radps: Option<[f64; 3]>,
+    /// Its 1-sigma.
+    pub gyro_bias_sigma_radps: Option<[Option<f64>; 3]>,
+    /// Time offset τ of the IMU stamps (s, `t_IMU = t_true + τ`); null without gyros.
+    pub time_offset_s: Option<f64>,
+    /// Its 1-sigma.
+    pub time_offset_sigma_s: Option<f64>,
+    /// Lever arm of the IMU from the reference point (m); null without gyros.
+    pub lever_arm_m: Option<[f64; 3]>,
+    /// Its 1-sigma (null per axis when held at the given value).
+    pub lever_arm_sigma_m: Option<[Option<f64>; 3]>,
+    /// `specific_force` or `specific_force+attitude`.
+    pub method: &'static str,
+    /// Why that method.
+    pub method_reason: String,
+    /// Per state (`misalignment_x`, `gyro_bias_z`, `time_offset`, …; axes of the input), why it
+    /// is or is not observable; with gyros only.
+    pub observability_reason: BTreeMap<String, String>,
 }
 
 /// Residuals.
@@ -107,6 +126,8 @@ pub struct Residual {
     /// Number of batches of the sandwich 1-sigma (each σ is the larger of the white-noise one
     /// and the batch sandwich; below 5 batches only the white-noise one).
     pub sigma_batches: u64,
+    /// RMS of the attitude-matching residual (rad); null without gyros.
+    pub attitude_rms_rad: Option<f64>,
 }
 
 /// One D term.
@@ -219,6 +240,8 @@ impl Summary {
             observable.insert("scale_factor".into(), est.scale_factor.observable);
         }
         let active_bounds = active_bounds(active, axes);
+        warnings.extend(fin.method.warnings.iter().cloned());
+        let gyro = fin.gyros.as_ref().map(|g| gyro_summary(g, axes, &mut warnings));
         let terms =
             ["D1", "D2", "D"]
                 .iter()
@@ -265,10 +288,20 @@ impl Summary {
                 scale_factor_error_sigma: with_scale.then_some(scale_sigma),
                 observable,
                 active_bounds,
+                gyro_bias_radps: gyro.as_ref().map(|g| g.bias.0),
+                gyro_bias_sigma_radps: gyro.as_ref().map(|g| g.bias.1),
+                time_offset_s: gyro.as_ref().map(|g| g.time_offset.0),
+                time_offset_sigma_s: gyro.as_ref().and_then(|g| g.time_offset.1),
+                lever_arm_m: gyro.as_ref().map(|g| g.lever_arm.0),
+                lever_arm_sigma_m: gyro.as_ref().map(|g| g.lever_arm.1),
+                method: fin.method.name(),
+                method_reason: fin.method.reason.clone(),
+                observability_reason: gyro.as_ref().map(|g| g.reasons.clone()).unwrap_or_default(),
             },
             residual: Residual {
                 rms_mps2: est.residual_rms_mps2,
                 sigma_batches: fin.sigma_batches,
+                attitude_rms_rad: gyro.as_ref().map(|g| g.attitude_rms_rad),
             },
             d_terms_mgal: terms.collect(),
             warnings,
@@ -320,6 +353,18 @@ impl Summary {
         if let (Some(x), Some(sg)) = (&e.scale_factor_error, &e.scale_factor_error_sigma) {
             row(&mut s, "scale factor [ppm]", x, sg, 1e6);
         }
+        if let (Some(x), Some(sg)) = (&e.gyro_bias_radps, &e.gyro_bias_sigma_radps) {
+            row(&mut s, "gyro bias [deg/h]", x, sg, 180.0 / std::f64::consts::PI * 3600.0);
+        }
+        if let (Some(x), Some(sg)) = (&e.lever_arm_m, &e.lever_arm_sigma_m) {
+            row(&mut s, "lever arm [m]", x, sg, 1.0);
+        }
+        if let Some(tau) = e.time_offset_s {
+            let sigma = e
+                .time_offset_sigma_s
+                .map_or(" (n/o)".to_owned(), |sg| format!("±{:.2}", sg * 1e3));
+            let _ = writeln!(s, "  {:<22}{:>7.2}{sigma}", "time offset [ms]", tau * 1e3);
+        }
         let r = &self.residual.rms_mps2;
         let _ = writeln!(
             s,
@@ -329,9 +374,13 @@ impl Summary {
             r[1] / MGAL_MPS2,
             r[2] / MGAL_MPS2
         );
+        if let Some(rms) = self.residual.attitude_rms_rad {
+            let _ = writeln!(s, "  {:<22}{:>14.4}", "attitude rms [deg]", rms.to_degrees());
+        }
         if !e.active_bounds.is_empty() {
             let _ = writeln!(s, "  at bounds: {}", e.active_bounds.join(", "));
         }
+        let _ = writeln!(s, "  method: {} ({})", e.method, e.method_reason);
         let _ = writeln!(
             s,
             "\nD terms [mGal]        min            max            rms"
@@ -354,6 +403,34 @@ impl Summary {
             let _ = writeln!(s, "warning: {w}");
         }
         s
+    }
+}
+
+/// The gyro states of the summary, in the input's axes.
+struct GyroSummary {
+    bias: ([f64; 3], [Option<f64>; 3]),
+    lever_arm: ([f64; 3], [Option<f64>; 3]),
+    time_offset: (f64, Option<f64>),
+    attitude_rms_rad: f64,
+    reasons: BTreeMap<String, String>,
+}
+
+fn gyro_summary(g: &GyroStates, axes: Axes, warnings: &mut Vec<String>) -> GyroSummary {
+    let e = &g.estimate;
+    let (n, worst) = g.mismatches;
+    if n > 0 {
+        warnings.push(format!(
+            "{n} attitude windows were dropped: the gyro and the reference attitude differed by up to {:.2}° (a jump of the reference, or a wrong mounting)",
+            worst.to_degrees()
+        ));
+    }
+    let (tau, tau_sigma, tau_observable) = e.time_offset;
+    GyroSummary {
+        bias: triple(&e.gyro_bias, axes),
+        lever_arm: triple(&e.lever_arm, axes),
+        time_offset: (tau, (tau_observable && tau_sigma.is_finite()).then_some(tau_sigma)),
+        attitude_rms_rad: e.attitude_rms_rad,
+        reasons: e.reasons.iter().cloned().collect(),
     }
 }
 

@@ -281,6 +281,7 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
     let mut imu = ImuModel::new(
         &scenario.accelerometer,
         &scenario.gyroscope,
+        &scenario.installation.lever_arm_m,
         scenario.seed,
         rates.imu_hz,
     );
@@ -302,6 +303,7 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
     let n = traj.sample_count(rates.imu_hz);
     let dt_s = 1.0 / rates.imu_hz;
     let period_ns = 1e9 / rates.imu_hz;
+    let offset_ns = (scenario.installation.time_offset_s * 1e9).round() as i64;
     let (mut first, mut last, mut bias) = (None, None, scenario.accelerometer.errors.bias_mps2);
     for k in 0..n {
         if k.is_multiple_of(INTERRUPT_POLL) {
@@ -311,7 +313,7 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
         // Stamps on the exact grid k / imu_hz, rounded to the nanosecond.
         let t_ns = scenario.start_time_ns + (k as f64 * period_ns).round() as u64;
         let reading = imu.measure(&truth);
-        log.imu(t_ns, &reading)?;
+        log.imu(late_ns(t_ns, offset_ns), &reading)?;
         observer.imu(t_ns, &truth, &reading);
         if k.is_multiple_of(u64::from(rates.attitude_every)) && format == Format::Ros2 {
             log.attitude(t_ns, &truth.c_bn)?;
@@ -343,6 +345,11 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
         final_bias_mps2: bias,
     };
     Ok((out, truth::report(inputs, stats)))
+}
+
+/// The IMU's stamp `t_ns` late by `offset_ns` (which may be negative).
+fn late_ns(t_ns: u64, offset_ns: i64) -> u64 {
+    t_ns.saturating_add_signed(offset_ns)
 }
 
 #[cfg(test)]

@@ -87,6 +87,8 @@ struct ScenarioFile {
     #[serde(default)]
     gyroscope: GyroFile,
     #[serde(default)]
+    installation: InstallationFile,
+    #[serde(default)]
     gnss: GnssFile,
     #[serde(default, rename = "segment")]
     segments: Vec<SegmentFile>,
@@ -175,6 +177,20 @@ struct GyroFile {
     bias_deg_per_h: [f64; 3],
     #[serde(default)]
     noise_deg_per_rth: f64,
+    #[serde(default)]
+    scale_error_ppm: [f64; 3],
+    #[serde(default)]
+    bias_instability_deg_per_h: f64,
+    bias_correlation_s: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InstallationFile {
+    #[serde(default)]
+    lever_arm_m: [f64; 3],
+    #[serde(default)]
+    time_offset_ms: f64,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -231,6 +247,9 @@ enum SegmentFile {
         #[serde(default)]
         heave_amplitude_m: f64,
         heave_period_s: Option<f64>,
+        #[serde(default)]
+        yaw_amplitude_deg: f64,
+        yaw_period_s: Option<f64>,
         ramp_s: Option<f64>,
     },
 }
@@ -264,6 +283,8 @@ pub struct Scenario {
     pub accelerometer: AccelerometerTruth,
     /// Gyroscope triad truth and noise.
     pub gyroscope: GyroscopeTruth,
+    /// Where the IMU sits against the reference point and how late its stamps are.
+    pub installation: Installation,
     /// GNSS noise.
     pub gnss: GnssNoise,
     /// The motion, in order.
@@ -355,6 +376,21 @@ pub struct GyroscopeTruth {
     pub bias_radps: Vector<Body>,
     /// Angle random walk (rad/√s): per-sample σ = value · √(imu_hz).
     pub noise_density_rad_per_rts: f64,
+    /// Scale-factor errors (dimensionless).
+    pub scale_error: [f64; 3],
+    /// Bias instability: steady-state σ of a first-order Gauss–Markov bias (rad/s).
+    pub bias_instability_radps: f64,
+    /// Correlation time of that bias (s).
+    pub bias_correlation_s: f64,
+}
+
+/// The IMU's installation against the reference point of the navigation data (theory §12.1).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Installation {
+    /// Position of the IMU relative to the reference point (GNSS and attitude), IMU body FRD (m).
+    pub lever_arm_m: Vector<Body>,
+    /// The IMU's stamps are late by this against the true time (s): `t_IMU = t_true + τ`.
+    pub time_offset_s: f64,
 }
 
 /// GNSS white noise, independent per epoch and axis.
@@ -447,6 +483,8 @@ pub enum Segment {
         pitch: Wave,
         /// Heave (m).
         heave: Wave,
+        /// Heading swing about the course (rad).
+        yaw: Wave,
         /// Fade-in/out time (s); `None`: min(longest period, duration/4).
         ramp_s: Option<f64>,
     },
@@ -632,6 +670,7 @@ impl ScenarioFile {
             mounting: self.mounting.check("mounting")?,
             accelerometer: self.accelerometer.check()?,
             gyroscope: self.gyroscope.check()?,
+            installation: self.installation.check()?,
             gnss: self.gnss.check()?,
             segments,
         };
@@ -821,6 +860,31 @@ impl GyroFile {
                 "gyroscope.noise_deg_per_rth",
                 self.noise_deg_per_rth,
             )?) / 60.0,
+            scale_error: finite3("gyroscope.scale_error_ppm", self.scale_error_ppm)?.map(|p| p * 1e-6),
+            bias_instability_radps: per_h(non_negative(
+                "gyroscope.bias_instability_deg_per_h",
+                self.bias_instability_deg_per_h,
+            )?),
+            bias_correlation_s: in_range(
+                "gyroscope.bias_correlation_s",
+                self.bias_correlation_s.unwrap_or(300.0),
+                0.01,
+                1e7,
+            )?,
+        })
+    }
+}
+
+impl InstallationFile {
+    fn check(&self) -> Check<Installation> {
+        let r = finite3("installation.lever_arm_m", self.lever_arm_m)?;
+        for v in r {
+            in_range("installation.lever_arm_m", v, -100.0, 100.0)?;
+        }
+        Ok(Installation {
+            lever_arm_m: Vector::new(r[0], r[1], r[2]),
+            time_offset_s: in_range("installation.time_offset_ms", self.time_offset_ms, -1000.0, 1000.0)?
+                * 1e-3,
         })
     }
 }
@@ -994,6 +1058,8 @@ impl SegmentFile {
             pitch_period_s,
             heave_amplitude_m,
             heave_period_s,
+            yaw_amplitude_deg,
+            yaw_period_s,
             ramp_s,
         } = *self
         else {
@@ -1003,9 +1069,10 @@ impl SegmentFile {
         let roll = wave("roll", roll_amplitude_deg, roll_period_s, 60.0)?;
         let pitch = wave("pitch", pitch_amplitude_deg, pitch_period_s, 45.0)?;
         let heave = wave("heave", heave_amplitude_m, heave_period_s, 100.0)?;
-        if [roll, pitch, heave].iter().all(|w| w.amplitude == 0.0) {
+        let yaw = wave("yaw", yaw_amplitude_deg, yaw_period_s, 60.0)?;
+        if [roll, pitch, heave, yaw].iter().all(|w| w.amplitude == 0.0) {
             return Err(ScenarioError(
-                "a swing needs a non-zero roll, pitch or heave amplitude".into(),
+                "a swing needs a non-zero roll, pitch, yaw or heave amplitude".into(),
             ));
         }
         Ok(Segment::Swing {
@@ -1019,6 +1086,10 @@ impl SegmentFile {
                 ..pitch
             },
             heave,
+            yaw: Wave {
+                amplitude: deg(yaw.amplitude),
+                ..yaw
+            },
             ramp_s: ramp(ramp_s, Some(duration_s))?,
         })
     }

@@ -12,6 +12,8 @@ use accalign_core::WGS84;
 use accalign_core::frames::{Body, Frame, Ned, Vector};
 use accalign_core::motion::{NavState, radii_at_height_m};
 use accalign_core::sensor::TriadErrors;
+use accalign_core::transfer::lever_arm_matrix;
+use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -23,6 +25,8 @@ use super::trajectory::TruthSample;
 pub const IMU_STREAM: u64 = 0;
 /// ChaCha8 stream of the GNSS draws.
 pub const GNSS_STREAM: u64 = 1;
+/// ChaCha8 stream of the gyro bias-instability draws (three per sample, only when it is set).
+pub const GYRO_BIAS_STREAM: u64 = 2;
 
 fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -53,7 +57,10 @@ pub struct ImuReading {
 #[derive(Clone, Debug)]
 pub struct ImuModel {
     errors: TriadErrors,
-    gyro_bias_radps: Vector<Body>,
+    gyro: GyroscopeTruth,
+    lever_arm_m: Vector3<f64>,
+    /// The Gauss–Markov gyro bias, its per-sample decay and driving σ, and its draws.
+    gyro_drift: (Vector<Body>, f64, f64, ChaCha8Rng),
     accel_sigma_mps2: f64,
     walk_sigma_mps2: f64,
     gyro_sigma_radps: f64,
@@ -62,14 +69,31 @@ pub struct ImuModel {
 }
 
 impl ImuModel {
-    /// The model of `accel` and `gyro` sampled at `imu_hz`, drawing from stream
-    /// [`IMU_STREAM`] of `seed`. Per-sample sigmas: white noise `density · √(imu_hz)`, walk step
-    /// `density / √(imu_hz)`.
-    pub fn new(accel: &AccelerometerTruth, gyro: &GyroscopeTruth, seed: u64, imu_hz: f64) -> Self {
+    /// The model of `accel` and `gyro` sampled at `imu_hz`, the IMU at `lever_arm_m` (m, body
+    /// FRD) from the reference point, drawing from stream [`IMU_STREAM`] of `seed` (and
+    /// [`GYRO_BIAS_STREAM`] for a bias instability). Per-sample sigmas: white noise
+    /// `density · √(imu_hz)`, walk step `density / √(imu_hz)`.
+    pub fn new(
+        accel: &AccelerometerTruth,
+        gyro: &GyroscopeTruth,
+        lever_arm_m: &Vector<Body>,
+        seed: u64,
+        imu_hz: f64,
+    ) -> Self {
         let root = imu_hz.sqrt();
+        let decay = (-1.0 / (imu_hz * gyro.bias_correlation_s)).exp();
+        let mut drift_rng = rng(seed, GYRO_BIAS_STREAM);
+        let sigma = gyro.bias_instability_radps;
+        let start = if sigma > 0.0 {
+            normal3(&mut drift_rng) * sigma
+        } else {
+            Vector::zeros()
+        };
         Self {
             errors: accel.errors,
-            gyro_bias_radps: gyro.bias_radps,
+            gyro: *gyro,
+            lever_arm_m: *lever_arm_m.as_nalgebra(),
+            gyro_drift: (start, decay, sigma * (1.0 - decay * decay).sqrt(), drift_rng),
             accel_sigma_mps2: accel.noise_density_mps2_per_rthz * root,
             walk_sigma_mps2: accel.bias_random_walk_mps2_per_rts / root,
             gyro_sigma_radps: gyro.noise_density_rad_per_rts * root,
@@ -88,23 +112,42 @@ impl ImuModel {
         self.gyro_sigma_radps
     }
 
-    /// The reading of the next sample; the bias walk then steps once.
+    /// The reading of the next sample; the bias walk then steps once. The IMU reads the
+    /// specific force of its own point, `f + L r` ([`lever_arm_matrix`]), and both triads are
+    /// turned by the mounting rotation μ: `ω_meas = (I + diag(s_g) + [μ×]) ω + b_g + w`
+    /// (theory §12.1).
     pub fn measure(&mut self, truth: &TruthSample) -> ImuReading {
         let white: Vector<Body> = normal3(&mut self.rng);
         let step: Vector<Body> = normal3(&mut self.rng);
         let gyro: Vector<Body> = normal3(&mut self.rng);
         let bias = self.errors.bias_mps2 + self.walk_mps2;
-        let f = self.errors.measure(&truth.specific_force_mps2)
-            + self.walk_mps2
-            + white * self.accel_sigma_mps2;
+        let w = truth.angular_rate_radps;
+        let l = lever_arm_matrix(&w, &truth.angular_acceleration_radps2);
+        let at_imu = truth.specific_force_mps2 + Vector::from_nalgebra(l * self.lever_arm_m);
+        let f = self.errors.measure(&at_imu) + self.walk_mps2 + white * self.accel_sigma_mps2;
         self.walk_mps2 += step * self.walk_sigma_mps2;
+        let [sx, sy, sz] = self.gyro.scale_error;
+        let turned = w
+            + self.errors.misalignment_rad.cross(&w)
+            + Vector::new(sx * w.x(), sy * w.y(), sz * w.z());
         ImuReading {
             specific_force_mps2: f,
-            angular_rate_radps: truth.angular_rate_radps
-                + self.gyro_bias_radps
+            angular_rate_radps: turned
+                + self.gyro.bias_radps
+                + self.step_gyro_drift()
                 + gyro * self.gyro_sigma_radps,
             bias_mps2: bias,
         }
+    }
+
+    /// The Gauss–Markov gyro bias of this sample; it then steps once.
+    fn step_gyro_drift(&mut self) -> Vector<Body> {
+        let (b, decay, sigma, rng) = &mut self.gyro_drift;
+        let now = *b;
+        if *sigma > 0.0 {
+            *b = *b * *decay + normal3::<Body>(rng) * *sigma;
+        }
+        now
     }
 }
 

@@ -55,6 +55,7 @@ struct Piece {
     roll_swing: Swing,
     pitch_swing: Swing,
     heave: Swing,
+    yaw_swing: Swing,
     coordinated: bool,
 }
 
@@ -89,6 +90,7 @@ struct Kinematics {
     climb: Jet,
     roll: Jet,
     pitch: Jet,
+    yaw_swing: Jet,
     coordinated: bool,
 }
 
@@ -192,7 +194,7 @@ impl Trajectory {
             let inner = [p.speed, p.course, p.climb, p.roll, p.pitch]
                 .into_iter()
                 .flat_map(|x| x.joins_s());
-            let swings = [p.roll_swing, p.pitch_swing, p.heave]
+            let swings = [p.roll_swing, p.pitch_swing, p.heave, p.yaw_swing]
                 .into_iter()
                 .flat_map(|s| s.joins_s());
             out.extend(inner.chain(swings).map(|t| p.t0_s + t));
@@ -230,6 +232,7 @@ impl Trajectory {
             climb,
             roll: p.roll.jet(tau) + p.roll_swing.jet(tau),
             pitch: p.pitch.jet(tau) + p.pitch_swing.jet(tau),
+            yaw_swing: p.yaw_swing.jet(tau),
             coordinated: p.coordinated,
         }
     }
@@ -253,8 +256,12 @@ impl Trajectory {
             (0.0, 0.0)
         };
         (
-            [k.roll.v + bank, k.pitch.v + gamma, k.course.v],
-            [k.roll.d1 + bank_rate, k.pitch.d1 + gamma_rate, k.course.d1],
+            [k.roll.v + bank, k.pitch.v + gamma, k.course.v + k.yaw_swing.v],
+            [
+                k.roll.d1 + bank_rate,
+                k.pitch.d1 + gamma_rate,
+                k.course.d1 + k.yaw_swing.d1,
+            ],
         )
     }
 
@@ -278,9 +285,8 @@ impl Trajectory {
         (self.duration_s * rate_hz + 1e-9).floor() as u64 + 1
     }
 
-    /// The truth at time `t_s` and position `(lat, lon)` (rad).
-    fn truth(&self, index: u64, t_s: f64, lat: f64, lon: f64) -> TruthSample {
-        let k = self.kinematics(t_s);
+    /// The navigation state of kinematics `k` at position `(lat, lon)` (rad).
+    fn nav_state(k: &Kinematics, lat: f64, lon: f64) -> NavState {
         let motion = PaperMotion {
             speed_mps: k.speed.v,
             course_rad: k.course.v,
@@ -289,26 +295,49 @@ impl Trajectory {
             course_rate_radps: k.course.d1,
             hddot_mps2: k.height.d2,
         };
-        let nav = NavState::from_paper(lat, lon, k.height.v, &motion);
-        let ([roll, pitch, yaw], rates) = self.vehicle_euler(&k);
+        NavState::from_paper(lat, lon, k.height.v, &motion)
+    }
+
+    /// The IMU's attitude `C_b^n`, its rate `ω_ib^b` (rad/s) and the vehicle's Euler angles.
+    fn attitude(&self, k: &Kinematics, nav: &NavState) -> (Rotation<Body, Ned>, Vector<Body>, [f64; 3]) {
+        let ([roll, pitch, yaw], rates) = self.vehicle_euler(k);
         let c_vn = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw {
             roll_rad: roll,
             pitch_rad: pitch,
             yaw_rad: yaw,
         });
         let c_bn = self.mounting.and_then(&c_vn);
-        let w_nv = euler_rates_to_body(roll, pitch, rates);
-        let w_nb = self.mounting.inverse() * w_nv;
-        let w_in = earth_rate_ned(&self.ell, lat) + transport_rate_ned(&self.ell, &nav);
+        let w_nb = self.mounting.inverse() * euler_rates_to_body(roll, pitch, rates);
+        let w_in = earth_rate_ned(&self.ell, nav.lat_rad) + transport_rate_ned(&self.ell, nav);
+        (c_bn, c_bn.inverse() * w_in + w_nb, [roll, pitch, yaw])
+    }
+
+    /// `dω_ib^b/dt` (rad/s²) at `t_s`, by a central difference of the analytic rate over ±0.1 ms
+    /// at a fixed position (the position's change in that time is negligible).
+    fn angular_acceleration(&self, t_s: f64, lat: f64, lon: f64) -> Vector<Body> {
+        const H_S: f64 = 1e-4;
+        let rate = |t: f64| {
+            let k = self.kinematics(t);
+            self.attitude(&k, &Self::nav_state(&k, lat, lon)).1
+        };
+        (rate(t_s + H_S) - rate(t_s - H_S)) * (0.5 / H_S)
+    }
+
+    /// The truth at time `t_s` and position `(lat, lon)` (rad).
+    fn truth(&self, index: u64, t_s: f64, lat: f64, lon: f64) -> TruthSample {
+        let k = self.kinematics(t_s);
+        let nav = Self::nav_state(&k, lat, lon);
+        let (c_bn, angular_rate_radps, vehicle_euler_rad) = self.attitude(&k, &nav);
         TruthSample {
             index,
             t_s,
             nav,
             c_bn,
             specific_force_mps2: self.compensator.expected_reading(&c_bn, &nav),
-            angular_rate_radps: c_bn.inverse() * w_in + w_nb,
+            angular_rate_radps,
+            angular_acceleration_radps2: self.angular_acceleration(t_s, lat, lon),
             d_ned_mps2: self.compensator.d_ned(&nav),
-            vehicle_euler_rad: [roll, pitch, yaw],
+            vehicle_euler_rad,
         }
     }
 }
@@ -340,6 +369,7 @@ fn plan(segment: &Segment, c: &mut Carry, t0_s: f64, g: f64) -> Result<Piece, Sc
         roll_swing: no_swing(duration_s),
         pitch_swing: no_swing(duration_s),
         heave: no_swing(duration_s),
+        yaw_swing: no_swing(duration_s),
         coordinated: false,
     };
     let kind = segment.kind();
@@ -425,9 +455,10 @@ fn plan(segment: &Segment, c: &mut Carry, t0_s: f64, g: f64) -> Result<Piece, Sc
             roll,
             pitch,
             heave,
+            yaw,
             ramp_s,
         } => {
-            let longest = [roll, pitch, heave]
+            let longest = [roll, pitch, heave, yaw]
                 .iter()
                 .map(|w| w.period_s)
                 .fold(0.0, f64::max);
@@ -440,6 +471,7 @@ fn plan(segment: &Segment, c: &mut Carry, t0_s: f64, g: f64) -> Result<Piece, Sc
             p.roll_swing = swing(roll, window);
             p.pitch_swing = swing(pitch, window);
             p.heave = swing(heave, window);
+            p.yaw_swing = swing(yaw, window);
             Ok(p)
         }
     }
@@ -518,6 +550,8 @@ pub struct TruthSample {
     pub specific_force_mps2: Vector<Body>,
     /// True angular rate `ω_ib^b` (rad/s, IMU body FRD).
     pub angular_rate_radps: Vector<Body>,
+    /// Its rate of change `dω_ib^b/dt` (rad/s², IMU body FRD), for the lever-arm terms.
+    pub angular_acceleration_radps2: Vector<Body>,
     /// The motion term `D^n` (m/s², NED).
     pub d_ned_mps2: Vector<Ned>,
     /// Roll, pitch, yaw of the vehicle body (rad), before the mounting rotation.

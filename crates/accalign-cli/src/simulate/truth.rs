@@ -221,6 +221,23 @@ pub struct GyroReport {
     pub noise_density_rad_per_rts: f64,
     /// Per-sample σ (rad/s).
     pub noise_sigma_radps: f64,
+    /// Scale-factor errors per axis (dimensionless, the same in FLU and FRD).
+    pub scale_error: [f64; 3],
+    /// Bias instability: steady-state σ of the Gauss–Markov bias (rad/s).
+    pub bias_instability_radps: f64,
+    /// Correlation time of the bias instability (s).
+    pub bias_correlation_s: f64,
+}
+
+/// Where the IMU sits against the reference point and how late its stamps are.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct InstallationReport {
+    /// IMU position relative to the reference point (m), in the IMU message axes (FLU).
+    pub lever_arm_flu_m: [f64; 3],
+    /// The same in body FRD.
+    pub lever_arm_frd_m: [f64; 3],
+    /// The IMU stamps are late by this (s): `t_IMU = t_true + τ`.
+    pub time_offset_s: f64,
 }
 
 /// Where the IMU sits in the vehicle.
@@ -352,6 +369,8 @@ pub struct TruthReport {
     pub gyroscope: GyroReport,
     /// Mounting rotation.
     pub mounting: MountingReport,
+    /// Lever arm and time offset.
+    pub installation: InstallationReport,
     /// GNSS noise σ: horizontal, vertical (m), velocity (m/s).
     pub gnss_sigma: [f64; 3],
     /// Trajectory.
@@ -359,7 +378,7 @@ pub struct TruthReport {
 }
 
 /// The model of conventions §3 as stored in every truth file.
-pub const ERROR_MODEL: &str = "f_meas = (I + E) f_true + b(t) + w, E = diag(s) + [mu]x + N (conventions §3): s scale-factor errors, mu mounting rotation (small angles, rad; [mu]x f = mu x f), N symmetric zero-diagonal non-orthogonality, b(t) = b0 + random walk (m/s^2), w white noise. f_true = C_n^b (D^n - g^n) at the sample instant (no averaging over the sample interval). Angular rate: w_meas = w_ib^b + b_g + white noise. Vectors in the IMU message axes (FLU, REP-103) unless the key says FRD.";
+pub const ERROR_MODEL: &str = "f_meas = (I + E) f_true + b(t) + w, E = diag(s) + [mu]x + N (conventions §3): s scale-factor errors, mu mounting rotation (small angles, rad; [mu]x f = mu x f), N symmetric zero-diagonal non-orthogonality, b(t) = b0 + random walk (m/s^2), w white noise. f_true = C_n^b (D^n - g^n) at the sample instant (no averaging over the sample interval). Angular rate: w_meas = (I + diag(s_g) + [mu]x) w_ib^b + b_g + b_GM(t) + white noise (the same mu: the whole IMU is turned). The IMU reads the specific force of its own point, f + (dw/dt x r + w x (w x r)), r the lever arm; its stamps are late by the time offset. Vectors in the IMU message axes (FLU, REP-103) unless the key says FRD.";
 
 /// Everything the report needs besides the statistics.
 pub struct ReportInputs<'a> {
@@ -439,6 +458,14 @@ pub fn report(inputs: ReportInputs<'_>, stats: TrajectoryStats) -> TruthReport {
             bias_flu_radps: s.gyroscope.bias_radps.to_flu().to_array(),
             noise_density_rad_per_rts: s.gyroscope.noise_density_rad_per_rts,
             noise_sigma_radps: sigmas.1,
+            scale_error: s.gyroscope.scale_error,
+            bias_instability_radps: s.gyroscope.bias_instability_radps,
+            bias_correlation_s: s.gyroscope.bias_correlation_s,
+        },
+        installation: InstallationReport {
+            lever_arm_flu_m: s.installation.lever_arm_m.to_flu().to_array(),
+            lever_arm_frd_m: s.installation.lever_arm_m.to_array(),
+            time_offset_s: s.installation.time_offset_s,
         },
         mounting: MountingReport {
             roll_deg: s.mounting.roll_rad.to_degrees(),
