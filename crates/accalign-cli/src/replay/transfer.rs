@@ -24,7 +24,7 @@ use nalgebra::Vector3;
 use super::nav::TimeNs;
 
 /// Samples on either side of the centre of the angular-acceleration fit (lever-arm terms).
-const HALF_SPAN: usize = 5;
+const HALF_SPAN: usize = 30;
 /// The largest attitude difference accepted in a window (rad): beyond it the reference and the
 /// gyro disagree (a jump of the reference, a wrong mounting) and the window restarts.
 const MAX_MISMATCH_RAD: f64 = 0.1;
@@ -197,19 +197,36 @@ impl Transfer {
     }
 
     /// The specific-force rows of held sample `centre`, with the angular acceleration and the
-    /// rate of the expected specific force fitted by least-squares slopes over the held samples.
+    /// rate of the expected specific force from a cubic least-squares fit over the held samples
+    /// (Savitzky–Golay: no bias from the curvature of a swing, unlike a straight-line slope).
     fn push_accel(&mut self, centre: usize) {
         let c = self.held[centre];
-        let (mut w_dot, mut f_dot, mut den) = (Vector::<Body>::zeros(), Vector::zeros(), 0.0);
+        let mut m = [0.0; 3];
+        let (mut w1, mut w3) = (Vector::<Body>::zeros(), Vector::<Body>::zeros());
+        let (mut f1, mut f3) = (Vector::<Body>::zeros(), Vector::<Body>::zeros());
         for h in &self.held {
-            let dt = h.t_s - c.t_s;
-            w_dot += (h.rate - c.rate) * dt;
-            f_dot += (h.f - c.f) * dt;
-            den += dt * dt;
+            let d = h.t_s - c.t_s;
+            let (d2, d3) = (d * d, d * d * d);
+            m[0] += d2;
+            m[1] += d2 * d2;
+            m[2] += d3 * d3;
+            w1 += (h.rate - c.rate) * d;
+            w3 += (h.rate - c.rate) * d3;
+            f1 += (h.f - c.f) * d;
+            f3 += (h.f - c.f) * d3;
         }
-        let scale = if den > 0.0 { 1.0 / den } else { 0.0 };
-        let l = lever_arm_matrix(&c.rate, &(w_dot * scale));
-        let rows = AccelRows::new(&c.y, &c.f, &(f_dot * scale), &l, &self.opts.lever_arm_m);
+        let det = m[0] * m[2] - m[1] * m[1];
+        let slope = |s1: Vector<Body>, s3: Vector<Body>| {
+            if det > 0.0 {
+                (s1 * m[2] - s3 * m[1]) * (1.0 / det)
+            } else if m[0] > 0.0 {
+                s1 * (1.0 / m[0])
+            } else {
+                Vector::zeros()
+            }
+        };
+        let l = lever_arm_matrix(&c.rate, &slope(w1, w3));
+        let rows = AccelRows::new(&c.y, &c.f, &slope(f1, f3), &l, &self.opts.lever_arm_m);
         self.batch.push_accel(&rows);
     }
 
