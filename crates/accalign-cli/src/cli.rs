@@ -113,7 +113,8 @@ pub struct InputArgs {
     #[arg(long, value_name = "TOPIC")]
     pub velocity_topic: Option<String>,
     /// Topic of the reference-attitude channel (QuaternionStamped, PoseStamped, Odometry pose,
-    /// another IMU's orientation, or accalign.NavState).
+    /// another IMU's orientation, or accalign.NavState); `none` for no attitude channel (as for
+    /// --fix-topic and --velocity-topic).
     #[arg(long, value_name = "TOPIC")]
     pub attitude_topic: Option<String>,
 }

@@ -288,8 +288,10 @@ impl BatchScores {
     pub fn push(&mut self, est: &AlignmentEstimate, y: &Vector<Body>, f_true: &Vector<Body>) {
         let r = est.residual(y, f_true);
         for axis in 0..3 {
-            self.0
-                .push(&jacobian_row(axis, f_true.as_nalgebra()), r.as_nalgebra()[axis]);
+            self.0.push(
+                &jacobian_row(axis, f_true.as_nalgebra()),
+                r.as_nalgebra()[axis],
+            );
         }
     }
 
@@ -319,7 +321,13 @@ impl BatchScores {
         let (h, g) = acc.normal_equations(sel);
         let (h_obs, _) = restrict(&h, &g, &est.observability());
         let robust = self.0.sigma(&pseudo_inverse(&h_obs));
-        core::array::from_fn(|i| if sigma[i].is_nan() { f64::NAN } else { robust[i] })
+        core::array::from_fn(|i| {
+            if sigma[i].is_nan() {
+                f64::NAN
+            } else {
+                robust[i]
+            }
+        })
     }
 }
 

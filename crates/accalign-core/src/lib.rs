@@ -40,11 +40,11 @@ pub mod lsq;
 pub mod math;
 pub mod motion;
 pub mod names;
-pub mod transfer;
 pub mod sensitivity;
 pub mod sensor;
 #[cfg(feature = "std")]
 pub mod solve;
+pub mod transfer;
 pub mod vertical;
 
 pub use earth::{Ellipsoid, GRS80, WGS84};

@@ -28,11 +28,12 @@ pub fn observable<const N: usize>(h: &SMatrix<f64, N, N>, sel: &[bool; N]) -> [b
     // block (eigenvalue 1, eigenvectors outside the states).
     let scale: [f64; N] =
         core::array::from_fn(|i| if obs[i] { 1.0 / sqrt(h[(i, i)]) } else { 0.0 });
-    let corr = SMatrix::<f64, MAX_STATES, MAX_STATES>::from_fn(|i, j| match (i < N && j < N, i == j) {
-        (true, _) => h[(i, j)] * scale[i] * scale[j],
-        (false, true) => 1.0,
-        (false, false) => 0.0,
-    });
+    let corr =
+        SMatrix::<f64, MAX_STATES, MAX_STATES>::from_fn(|i, j| match (i < N && j < N, i == j) {
+            (true, _) => h[(i, j)] * scale[i] * scale[j],
+            (false, true) => 1.0,
+            (false, false) => 0.0,
+        });
     let eig = SymmetricEigen::new(corr);
     let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
     for (k, &l) in eig.eigenvalues.iter().enumerate() {

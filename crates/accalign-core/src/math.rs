@@ -12,7 +12,9 @@ macro_rules! unary {
     )*};
 }
 
-unary!(sin, cos, tan, asin, acos, atan, sqrt, exp, ln, abs, floor, ceil);
+unary!(
+    sin, cos, tan, asin, acos, atan, sqrt, exp, ln, abs, floor, ceil
+);
 
 /// `atan2(y, x)` (rad) in (−π, π].
 #[inline]

@@ -119,11 +119,7 @@ pub fn vector_from_rotation(m: &Matrix3<f64>) -> Vector3<f64> {
     let sin = s.norm();
     let cos = 0.5 * (m.trace() - 1.0);
     let angle = atan2(sin, cos);
-    if sin < 1e-12 {
-        s
-    } else {
-        s * (angle / sin)
-    }
+    if sin < 1e-12 { s } else { s * (angle / sin) }
 }
 
 /// The rotation-vector increment (rad) over one step of `dt_s` from the angular rates at its
@@ -297,8 +293,8 @@ impl AttitudeMatcher {
         win.previous = c;
         win.elapsed_s += step.dt_s;
         let z = vector_from_rotation(&(win.c_hat * win.e_hat * c.transpose()));
-        if !(z.norm() <= self.max_mismatch_rad) {
-            let angle = z.norm();
+        let angle = z.norm();
+        if angle > self.max_mismatch_rad || angle.is_nan() {
             self.window = None;
             self.push(step, feedback);
             return MatchOutcome::Mismatch(angle);
@@ -496,7 +492,11 @@ impl TransferSolution {
 impl TransferAccumulator {
     /// Adds the three rows of one specific-force sample (non-finite ones are ignored).
     pub fn push_accel(&mut self, rows: &AccelRows) -> bool {
-        let finite = rows.y.iter().chain(rows.value.iter().flatten()).all(|v| v.is_finite());
+        let finite = rows
+            .y
+            .iter()
+            .chain(rows.value.iter().flatten())
+            .all(|v| v.is_finite());
         if finite {
             for a in 0..3 {
                 self.accel.push(&rows.index[a], &rows.value[a], rows.y[a]);
@@ -508,7 +508,11 @@ impl TransferAccumulator {
     /// Adds the three rows of one attitude difference (non-finite ones are ignored).
     pub fn push_attitude(&mut self, row: &AttitudeRow) -> bool {
         let values = [row.values(0), row.values(1), row.values(2)];
-        let finite = row.z.iter().chain(values.iter().flatten()).all(|v| v.is_finite());
+        let finite = row
+            .z
+            .iter()
+            .chain(values.iter().flatten())
+            .all(|v| v.is_finite());
         if finite {
             for (k, v) in values.iter().enumerate() {
                 self.attitude.push(&ATTITUDE_INDEX, v, row.z[k]);
@@ -519,7 +523,10 @@ impl TransferAccumulator {
 
     /// Adds the sums of another accumulator (e.g. of one batch).
     pub fn merge(&mut self, other: &Self) {
-        for (g, o) in [(&mut self.accel, &other.accel), (&mut self.attitude, &other.attitude)] {
+        for (g, o) in [
+            (&mut self.accel, &other.accel),
+            (&mut self.attitude, &other.attitude),
+        ] {
             g.info += o.info;
             g.rhs += o.rhs;
             g.yy += o.yy;
@@ -577,7 +584,13 @@ impl TransferAccumulator {
                 f64::NAN
             }
         });
-        let rms = |g: &Group| if g.rows == 0 { f64::NAN } else { sqrt(g.rss(&x) / g.rows as f64) };
+        let rms = |g: &Group| {
+            if g.rows == 0 {
+                f64::NAN
+            } else {
+                sqrt(g.rss(&x) / g.rows as f64)
+            }
+        };
         TransferSolution {
             x,
             sigma,
@@ -626,7 +639,7 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
     /// unless both are positive and the ring holds the range.
     pub fn new(cell_s: f64, max_lag_s: f64) -> Option<Self> {
         let lags = crate::math::ceil(max_lag_s / cell_s);
-        (cell_s > 0.0 && lags >= 1.0 && 4.0 * lags + 2.0 <= CELLS as f64).then(|| Self {
+        (cell_s > 0.0 && lags >= 1.0 && 4.0 * lags + 2.0 <= CELLS as f64).then_some(Self {
             cell_s,
             lags: lags as i64,
             series: [[Cell::EMPTY; CELLS]; 2],
@@ -658,7 +671,11 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
         }
         if cell > self.newest[series] {
             self.newest[series] = cell;
-            self.series[series][Self::slot(cell)] = Cell { cell, sum: 0.0, n: 0 };
+            self.series[series][Self::slot(cell)] = Cell {
+                cell,
+                sum: 0.0,
+                n: 0,
+            };
             let complete = self.newest[0].min(self.newest[1]).saturating_sub(1);
             self.finish_through(complete.saturating_sub(self.lags));
         }
@@ -697,7 +714,11 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
         let rho = |l: usize| {
             let [ab, a, b, aa, bb, n] = self.sums[l];
             let den = sqrt((aa - a * a / n) * (bb - b * b / n));
-            if n > 10.0 && den > 0.0 { (ab - a * b / n) / den } else { f64::NAN }
+            if n > 10.0 && den > 0.0 {
+                (ab - a * b / n) / den
+            } else {
+                f64::NAN
+            }
         };
         let Some((best, peak)) = (0..n_lags)
             .map(|l| (l, rho(l)))
@@ -712,7 +733,11 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
         }
         let (r0, r2) = (rho(best - 1), rho(best + 1));
         let den = r0 - 2.0 * peak + r2;
-        let shift = if den < 0.0 { 0.5 * (r0 - r2) / den } else { 0.0 };
+        let shift = if den < 0.0 {
+            0.5 * (r0 - r2) / den
+        } else {
+            0.0
+        };
         LagPeak::Found {
             lag_s: lag(best as f64 + shift),
             correlation: peak,

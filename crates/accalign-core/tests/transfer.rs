@@ -5,8 +5,8 @@
 use accalign_core::alignment::StateSelection;
 use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::transfer::{
-    AttitudeMatcher, AttitudeStep, Feedback, JointState, LagCorrelator, LagPeak, MatchOutcome, TransferAccumulator,
-    TransferSelection, coning_increment, rate_increment, rotation_from_vector,
+    AttitudeMatcher, AttitudeStep, Feedback, JointState, LagCorrelator, LagPeak, MatchOutcome,
+    TransferAccumulator, TransferSelection, coning_increment, rate_increment, rotation_from_vector,
     vector_from_rotation,
 };
 use nalgebra::{Matrix3, Vector3};
@@ -115,7 +115,11 @@ fn attitude_matching_recovers_mounting_gyro_bias_and_time_offset() {
         let bg = group(&s.x, JointState::GyroBias);
         let found = s.x[JointState::TimeOffset.index(0)];
         assert!((mu - truth.mu).norm() < tol_mu, "μ {:?}", mu - truth.mu);
-        assert!((bg - truth.bias).norm() < tol_bg, "b_g {:?}", bg - truth.bias);
+        assert!(
+            (bg - truth.bias).norm() < tol_bg,
+            "b_g {:?}",
+            bg - truth.bias
+        );
         assert!((found - tau).abs() < tol_tau, "τ {found} vs {tau}");
         assert!(s.observable[3..6].iter().all(|&o| o));
     }
@@ -159,7 +163,10 @@ fn rotation_vector_round_trip_and_coning() {
         Vector3::new(2.0, 1.0, -0.5),
     ] {
         let back = vector_from_rotation(&rotation_from_vector(&v));
-        assert!((back - v).norm() < 1e-15 * (1.0 + v.norm() * 10.0), "{v:?} → {back:?}");
+        assert!(
+            (back - v).norm() < 1e-15 * (1.0 + v.norm() * 10.0),
+            "{v:?} → {back:?}"
+        );
     }
     // A rate varying linearly over one step, ω(t) = a + (b − a) t/T, about changing axes: the
     // increment with the coning term against the product of many small rotations.
@@ -175,7 +182,10 @@ fn rotation_vector_round_trip_and_coning() {
         exact *= rotation_from_vector(&((a + (b - a) * u) * (dt / n as f64)));
     }
     let exact = vector_from_rotation(&exact);
-    let (a, b) = (Vector::<Body>::from_nalgebra(a), Vector::<Body>::from_nalgebra(b));
+    let (a, b) = (
+        Vector::<Body>::from_nalgebra(a),
+        Vector::<Body>::from_nalgebra(b),
+    );
     let with = rate_increment(&a, &b, dt);
     let plain = (a + b) * (0.5 * dt);
     let err_with = (with.as_nalgebra() - exact).norm();
@@ -193,7 +203,10 @@ fn rotation_vector_round_trip_and_coning() {
             rot *= rotation_from_vector(&d);
             angle += d;
         }
-        (Vector::<Body>::from_nalgebra(angle), vector_from_rotation(&rot))
+        (
+            Vector::<Body>::from_nalgebra(angle),
+            vector_from_rotation(&rot),
+        )
     };
     let ((previous, _), (current, exact)) = (step(0.0), step(dt));
     let corrected = coning_increment(&previous, &current);
@@ -214,11 +227,7 @@ fn lag_correlator_finds_a_known_delay() {
             c.push(1, t, signal(t));
         }
     }
-    let LagPeak::Found {
-        lag_s,
-        correlation,
-    } = c.best_lag()
-    else {
+    let LagPeak::Found { lag_s, correlation } = c.best_lag() else {
         panic!("no peak")
     };
     assert!((lag_s - lag).abs() < 0.003, "{lag_s}");

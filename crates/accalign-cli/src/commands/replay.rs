@@ -159,7 +159,9 @@ pub struct ReplayArgs {
 fn parse_time_offset(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if (0.0..=10.0).contains(&v) => Ok(v),
-        _ => Err(format!("expected a number of seconds in [0, 10], got '{s}'")),
+        _ => Err(format!(
+            "expected a number of seconds in [0, 10], got '{s}'"
+        )),
     }
 }
 
@@ -168,7 +170,9 @@ fn parse_lever_arm(s: &str) -> std::result::Result<[f64; 3], String> {
     if r.iter().all(|c| c.is_finite() && c.abs() <= 100.0) {
         Ok(r)
     } else {
-        Err(format!("expected three finite lengths X,Y,Z within ±100 m, got '{s}'"))
+        Err(format!(
+            "expected three finite lengths X,Y,Z within ±100 m, got '{s}'"
+        ))
     }
 }
 

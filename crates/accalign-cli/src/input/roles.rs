@@ -28,6 +28,10 @@ pub struct RoleOverrides {
     pub attitude_topic: Option<String>,
 }
 
+/// The topic flag's value that leaves an optional role without a channel (`--attitude-topic
+/// none`).
+pub const NO_CHANNEL: &str = "none";
+
 impl RoleOverrides {
     /// The topic named for `role`.
     pub fn topic(&self, role: Role) -> Option<&str> {
@@ -231,6 +235,9 @@ impl Roles {
         };
         let mut warnings = Vec::new();
         let mut optional = |role: Role, exclude: Option<u16>| -> Result<Option<RoleChoice>> {
+            if overrides.topic(role) == Some(NO_CHANNEL) {
+                return Ok(None);
+            }
             Ok(match pick(info, role, overrides.topic(role), exclude)? {
                 Pick::Chosen(c) => Some(c),
                 Pick::Nothing => None,

@@ -12,9 +12,9 @@ use accalign_core::vertical::horizontal_specific_force_mps2;
 
 use super::estimator::{Estimator, FinalEstimate};
 use super::method::{Choice, Method};
-use super::transfer::{Transfer, TransferSample};
 use super::nav::{AttitudeSeries, NavMiss, NavTrack, TimeNs};
 use super::records::{AlignmentRecord, VelocitySource};
+use super::transfer::{Transfer, TransferSample};
 use super::{Platform, ReplayOptions};
 use crate::error::{Error, Result};
 use crate::input::{LogMessage, Roles, StreamItem};

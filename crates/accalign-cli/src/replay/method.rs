@@ -59,7 +59,10 @@ impl Choice {
 /// the gyros may be used).
 pub fn choose(opts: &ReplayOptions, input: &Input, roles: &Roles) -> Result<Choice> {
     if !opts.gyros {
-        return Ok(Choice::specific_force("--no-gyros: specific force alone", vec![]));
+        return Ok(Choice::specific_force(
+            "--no-gyros: specific force alone",
+            vec![],
+        ));
     }
     if roles.attitude.is_none() {
         return Ok(Choice::specific_force(
@@ -69,7 +72,9 @@ pub fn choose(opts: &ReplayOptions, input: &Input, roles: &Roles) -> Result<Choi
     }
     let max_s = opts.max_time_offset_s;
     let Some(mut coarse) = CoarseOffset::new(max_s.max(0.01)) else {
-        return Err(Error::internal("the time-offset search range does not fit the correlator"));
+        return Err(Error::internal(
+            "the time-offset search range does not fit the correlator",
+        ));
     };
     let mut axes = Axes::Frd;
     for item in input.stream(roles, Scope::RoleChannels)? {
@@ -85,8 +90,11 @@ pub fn choose(opts: &ReplayOptions, input: &Input, roles: &Roles) -> Result<Choi
     }
     let (alive, seen) = coarse.rates;
     if alive == 0 {
-        let why = "the IMU's angular rates are all zero (no gyros in the messages): specific force alone";
-        let warning = format!("{seen} IMU messages carry no angular rate: the gyros are not used for attitude matching");
+        let why =
+            "the IMU's angular rates are all zero (no gyros in the messages): specific force alone";
+        let warning = format!(
+            "{seen} IMU messages carry no angular rate: the gyros are not used for attitude matching"
+        );
         return Ok(Choice::specific_force(why, vec![warning]));
     }
     let mut warnings = Vec::new();

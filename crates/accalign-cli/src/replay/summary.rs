@@ -241,7 +241,10 @@ impl Summary {
         }
         let active_bounds = active_bounds(active, axes);
         warnings.extend(fin.method.warnings.iter().cloned());
-        let gyro = fin.gyros.as_ref().map(|g| gyro_summary(g, axes, &mut warnings));
+        let gyro = fin
+            .gyros
+            .as_ref()
+            .map(|g| gyro_summary(g, axes, &mut warnings));
         let terms =
             ["D1", "D2", "D"]
                 .iter()
@@ -354,7 +357,13 @@ impl Summary {
             row(&mut s, "scale factor [ppm]", x, sg, 1e6);
         }
         if let (Some(x), Some(sg)) = (&e.gyro_bias_radps, &e.gyro_bias_sigma_radps) {
-            row(&mut s, "gyro bias [deg/h]", x, sg, 180.0 / std::f64::consts::PI * 3600.0);
+            row(
+                &mut s,
+                "gyro bias [deg/h]",
+                x,
+                sg,
+                180.0 / std::f64::consts::PI * 3600.0,
+            );
         }
         if let (Some(x), Some(sg)) = (&e.lever_arm_m, &e.lever_arm_sigma_m) {
             row(&mut s, "lever arm [m]", x, sg, 1.0);
@@ -375,7 +384,12 @@ impl Summary {
             r[2] / MGAL_MPS2
         );
         if let Some(rms) = self.residual.attitude_rms_rad {
-            let _ = writeln!(s, "  {:<22}{:>14.4}", "attitude rms [deg]", rms.to_degrees());
+            let _ = writeln!(
+                s,
+                "  {:<22}{:>14.4}",
+                "attitude rms [deg]",
+                rms.to_degrees()
+            );
         }
         if !e.active_bounds.is_empty() {
             let _ = writeln!(s, "  at bounds: {}", e.active_bounds.join(", "));
@@ -428,7 +442,10 @@ fn gyro_summary(g: &GyroStates, axes: Axes, warnings: &mut Vec<String>) -> GyroS
     GyroSummary {
         bias: triple(&e.gyro_bias, axes),
         lever_arm: triple(&e.lever_arm, axes),
-        time_offset: (tau, (tau_observable && tau_sigma.is_finite()).then_some(tau_sigma)),
+        time_offset: (
+            tau,
+            (tau_observable && tau_sigma.is_finite()).then_some(tau_sigma),
+        ),
         attitude_rms_rad: e.attitude_rms_rad,
         reasons: e.reasons.iter().cloned().collect(),
     }

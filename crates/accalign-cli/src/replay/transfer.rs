@@ -16,8 +16,8 @@ use accalign_core::lsq::Sandwich;
 use accalign_core::motion::{NavState, earth_rate_ned, transport_rate_ned};
 use accalign_core::transfer::{
     AccelRows, AttitudeMatcher, AttitudeStep, Feedback, JOINT_STATES, JointState, LagCorrelator,
-    LagPeak, MatchOutcome, TransferAccumulator, TransferSelection, TransferSolution, lever_arm_matrix,
-    rate_increment, vector_from_rotation,
+    LagPeak, MatchOutcome, TransferAccumulator, TransferSelection, TransferSolution,
+    lever_arm_matrix, rate_increment, vector_from_rotation,
 };
 use nalgebra::Vector3;
 
@@ -289,11 +289,17 @@ impl Transfer {
     /// sandwich at `sol` (theory §12.5).
     fn estimate(&self, sol: &TransferSolution) -> TransferEstimate {
         let mut sandwich = Sandwich::<JOINT_STATES>::default();
-        for b in self.batches.iter().chain([&self.batch]).filter(|b| b.counts() != (0, 0)) {
+        for b in self
+            .batches
+            .iter()
+            .chain([&self.batch])
+            .filter(|b| b.counts() != (0, 0))
+        {
             sandwich.push(&b.score(sol), 1.0);
             sandwich.end_batch();
         }
-        let robust = (sandwich.batches() >= MIN_BATCHES).then(|| sandwich.sigma(&sol.covariance_unit));
+        let robust =
+            (sandwich.batches() >= MIN_BATCHES).then(|| sandwich.sigma(&sol.covariance_unit));
         let sigma: [f64; JOINT_STATES] = core::array::from_fn(|i| match robust {
             Some(r) if sol.sigma[i].is_finite() => sol.sigma[i].max(r[i]),
             _ => sol.sigma[i],
@@ -377,9 +383,9 @@ fn reason(sol: &TransferSolution, i: usize, state: JointState, axis: &str) -> St
         (JointState::Misalignment, true, true, true) => {
             "attitude matching and specific force".into()
         }
-        (JointState::Misalignment, true, true, false) => format!(
-            "rotation only about the {axis} axis: μ about it from specific force alone"
-        ),
+        (JointState::Misalignment, true, true, false) => {
+            format!("rotation only about the {axis} axis: μ about it from specific force alone")
+        }
         (JointState::Misalignment, true, false, true) => {
             "attitude matching alone (specific force does not separate it from the bias)".into()
         }
@@ -387,14 +393,14 @@ fn reason(sol: &TransferSolution, i: usize, state: JointState, axis: &str) -> St
             "attitude matching and specific force together (neither alone)".into()
         }
         (JointState::GyroBias, true, _, _) => "attitude matching over the windows".into(),
-        (JointState::LeverArm, true, _, _) => {
-            "angular rates and accelerations of the body".into()
-        }
+        (JointState::LeverArm, true, _, _) => "angular rates and accelerations of the body".into(),
         (JointState::LeverArm, false, _, _) => {
             "not observable: too little rotation; held at the given lever arm".into()
         }
         (_, true, _, _) => "specific force".into(),
-        (_, false, _, _) => format!("not observable from this log (about the {axis} axis); held at 0"),
+        (_, false, _, _) => {
+            format!("not observable from this log (about the {axis} axis); held at 0")
+        }
     }
 }
 

@@ -860,7 +860,8 @@ impl GyroFile {
                 "gyroscope.noise_deg_per_rth",
                 self.noise_deg_per_rth,
             )?) / 60.0,
-            scale_error: finite3("gyroscope.scale_error_ppm", self.scale_error_ppm)?.map(|p| p * 1e-6),
+            scale_error: finite3("gyroscope.scale_error_ppm", self.scale_error_ppm)?
+                .map(|p| p * 1e-6),
             bias_instability_radps: per_h(non_negative(
                 "gyroscope.bias_instability_deg_per_h",
                 self.bias_instability_deg_per_h,
@@ -883,8 +884,12 @@ impl InstallationFile {
         }
         Ok(Installation {
             lever_arm_m: Vector::new(r[0], r[1], r[2]),
-            time_offset_s: in_range("installation.time_offset_ms", self.time_offset_ms, -1000.0, 1000.0)?
-                * 1e-3,
+            time_offset_s: in_range(
+                "installation.time_offset_ms",
+                self.time_offset_ms,
+                -1000.0,
+                1000.0,
+            )? * 1e-3,
         })
     }
 }

@@ -93,7 +93,12 @@ impl ImuModel {
             errors: accel.errors,
             gyro: *gyro,
             lever_arm_m: *lever_arm_m.as_nalgebra(),
-            gyro_drift: (start, decay, sigma * (1.0 - decay * decay).sqrt(), drift_rng),
+            gyro_drift: (
+                start,
+                decay,
+                sigma * (1.0 - decay * decay).sqrt(),
+                drift_rng,
+            ),
             accel_sigma_mps2: accel.noise_density_mps2_per_rthz * root,
             walk_sigma_mps2: accel.bias_random_walk_mps2_per_rts / root,
             gyro_sigma_radps: gyro.noise_density_rad_per_rts * root,

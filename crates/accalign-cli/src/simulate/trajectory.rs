@@ -256,7 +256,11 @@ impl Trajectory {
             (0.0, 0.0)
         };
         (
-            [k.roll.v + bank, k.pitch.v + gamma, k.course.v + k.yaw_swing.v],
+            [
+                k.roll.v + bank,
+                k.pitch.v + gamma,
+                k.course.v + k.yaw_swing.v,
+            ],
             [
                 k.roll.d1 + bank_rate,
                 k.pitch.d1 + gamma_rate,
@@ -299,7 +303,11 @@ impl Trajectory {
     }
 
     /// The IMU's attitude `C_b^n`, its rate `ω_ib^b` (rad/s) and the vehicle's Euler angles.
-    fn attitude(&self, k: &Kinematics, nav: &NavState) -> (Rotation<Body, Ned>, Vector<Body>, [f64; 3]) {
+    fn attitude(
+        &self,
+        k: &Kinematics,
+        nav: &NavState,
+    ) -> (Rotation<Body, Ned>, Vector<Body>, [f64; 3]) {
         let ([roll, pitch, yaw], rates) = self.vehicle_euler(k);
         let c_vn = Rotation::<Body, Ned>::from_roll_pitch_yaw(RollPitchYaw {
             roll_rad: roll,

@@ -1,0 +1,321 @@
+//! Transfer alignment with the gyros (theory §12) on simulated logs with known truth: the
+//! mounting, gyro bias and time offset of `vehicle_transfer` over five seeds, the gain over
+//! specific force alone, the lever arm of `pod_transfer`, the fallbacks and bad inputs.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use accalign_cli::msg::ros::{Imu, QuaternionStamped, RosMessage};
+use accalign_cli::replay::summary::Summary;
+use accalign_cli::replay::{Discard, ReplayOptions, replay};
+use accalign_cli::simulate::writer::Format;
+use accalign_cli::simulate::{self, Files, Source};
+use serde_json::Value;
+
+fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/scenarios")
+        .join(name)
+}
+
+/// Simulates `name` with `seed` into `dir`; returns the log and its truth.
+fn simulate(dir: &Path, name: &str, seed: u64) -> (PathBuf, Value) {
+    let mut source = Source::from_file(&scenario(name)).unwrap();
+    source.scenario.seed = seed;
+    let log = dir.join(format!("{name}.{seed}.mcap"));
+    let files = Files {
+        log: log.clone(),
+        truth: simulate::default_truth_path(&log),
+        force: true,
+    };
+    let truth = simulate::run(&source, Format::Ros2, Some(&files), false, &mut ()).unwrap();
+    (log, serde_json::to_value(truth).unwrap())
+}
+
+fn run(log: &Path, edit: impl FnOnce(&mut ReplayOptions)) -> Value {
+    let mut opts = ReplayOptions::new(log.to_owned());
+    opts.progress = false;
+    opts.copy_input = false;
+    edit(&mut opts);
+    let s: Summary = replay(&opts, &mut Discard).unwrap();
+    serde_json::to_value(s).unwrap()
+}
+
+fn f3(v: &Value) -> [f64; 3] {
+    core::array::from_fn(|i| v[i].as_f64().unwrap())
+}
+
+fn sigma3(v: &Value) -> [f64; 3] {
+    core::array::from_fn(|i| v[i].as_f64().unwrap_or(f64::NAN))
+}
+
+#[test]
+fn vehicle_transfer_recovers_mounting_gyro_bias_and_time_offset_over_five_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    for seed in 1..=5 {
+        let (log, truth) = simulate(dir.path(), "vehicle_transfer.toml", seed);
+        let s = run(&log, |_| {});
+        let e = &s["estimate"];
+        assert_eq!(e["method"], "specific_force+attitude");
+        let (mu, mu_sigma) = (
+            f3(&e["misalignment_rad"]),
+            sigma3(&e["misalignment_sigma_rad"]),
+        );
+        let mu_true = f3(&truth["accelerometer"]["misalignment_rad"]);
+        for i in 0..3 {
+            let err = mu[i] - mu_true[i];
+            assert!(
+                err.abs().to_degrees() < 0.005 && err.abs() < 3.0 * mu_sigma[i],
+                "seed {seed} μ[{i}]: error {:.5}° (σ {:.5}°)",
+                err.to_degrees(),
+                mu_sigma[i].to_degrees()
+            );
+            assert!(mu_sigma[i].to_degrees() <= 0.01, "seed {seed} σ(μ[{i}])");
+        }
+        let (bg, bg_sigma) = (
+            f3(&e["gyro_bias_radps"]),
+            sigma3(&e["gyro_bias_sigma_radps"]),
+        );
+        let bg_true = f3(&truth["gyroscope"]["bias_flu_radps"]);
+        for i in 0..3 {
+            assert!(
+                (bg[i] - bg_true[i]).abs() < 3.0 * bg_sigma[i],
+                "seed {seed} b_g[{i}]: {} vs {} (σ {})",
+                bg[i],
+                bg_true[i],
+                bg_sigma[i]
+            );
+        }
+        let tau = e["time_offset_s"].as_f64().unwrap();
+        let tau_true = truth["installation"]["time_offset_s"].as_f64().unwrap();
+        assert!(
+            (tau - tau_true).abs() < 1e-3,
+            "seed {seed} τ {tau} vs {tau_true}"
+        );
+        if seed == 1 {
+            // Specific force alone on the same log: the estimate the gyros improve on.
+            let alone = run(&log, |o| o.gyros = false);
+            let a = &alone["estimate"];
+            assert_eq!(a["method"], "specific_force");
+            assert!(a["gyro_bias_radps"].is_null() && a["time_offset_s"].is_null());
+            let worst = sigma3(&a["misalignment_sigma_rad"])
+                .iter()
+                .map(|s| if s.is_nan() { f64::INFINITY } else { *s })
+                .fold(0.0, f64::max);
+            let with = mu_sigma.iter().copied().fold(0.0, f64::max);
+            assert!(
+                worst > 10.0 * with,
+                "alone {worst:e} vs with gyros {with:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn pod_transfer_estimates_the_lever_arm_within_two_centimetres() {
+    let dir = tempfile::tempdir().unwrap();
+    let (log, truth) = simulate(dir.path(), "pod_transfer.toml", 1);
+    let s = run(&log, |o| o.estimate_lever_arm = true);
+    let e = &s["estimate"];
+    // The lever arm in the IMU's own axes: the body's turned by the mounting, (I + [μ×]) r.
+    let mu = nalgebra::Vector3::from(f3(&truth["accelerometer"]["misalignment_rad"]));
+    let r_body = nalgebra::Vector3::from(f3(&truth["installation"]["lever_arm_flu_m"]));
+    let r_imu = r_body + mu.cross(&r_body);
+    let r = f3(&e["lever_arm_m"]);
+    for i in 0..3 {
+        assert!(
+            (r[i] - r_imu[i]).abs() < 0.02,
+            "lever arm[{i}] {} vs {}",
+            r[i],
+            r_imu[i]
+        );
+    }
+    let est = f3(&e["misalignment_rad"]);
+    for i in 0..3 {
+        let err = (est[i] - mu[i]).to_degrees();
+        assert!(err.abs() < 0.005, "μ[{i}] error {err:.5}°");
+    }
+    assert!(
+        e["observability_reason"]["lever_arm_x"]
+            .as_str()
+            .unwrap()
+            .starts_with("angular rates")
+    );
+}
+
+/// `log` rewritten with `edit` applied to every IMU and attitude message.
+fn rewrite(
+    log: &Path,
+    out: &Path,
+    mut imu: impl FnMut(&mut Imu),
+    mut att: impl FnMut(u64, &mut QuaternionStamped),
+) {
+    let data = std::fs::read(log).unwrap();
+    let mut w = common::indexed_options()
+        .create(std::io::BufWriter::new(std::fs::File::create(out).unwrap()))
+        .unwrap();
+    let mut ids = std::collections::HashMap::new();
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        let id = *ids.entry(m.channel.id).or_insert_with(|| {
+            let s = m.channel.schema.as_ref().unwrap();
+            let schema = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
+            w.add_channel(
+                schema,
+                &m.channel.topic,
+                &m.channel.message_encoding,
+                &m.channel.metadata,
+            )
+            .unwrap()
+        });
+        let payload = match m.channel.topic.as_str() {
+            "/imu/data" => {
+                let mut msg = Imu::decode(&m.data).unwrap();
+                imu(&mut msg);
+                msg.encode().unwrap()
+            }
+            "/reference/attitude" => {
+                let mut msg = QuaternionStamped::decode(&m.data).unwrap();
+                att(m.log_time, &mut msg);
+                msg.encode().unwrap()
+            }
+            _ => m.data.to_vec(),
+        };
+        let header = mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        w.write_to_known_channel(&header, &payload).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn without_rates_or_attitude_the_replay_falls_back_to_specific_force_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let (log, _) = simulate(dir.path(), "vehicle_transfer.toml", 1);
+    let zero = dir.path().join("zero_rates.mcap");
+    rewrite(
+        &log,
+        &zero,
+        |m| m.angular_velocity = Default::default(),
+        |_, _| {},
+    );
+    let s = run(&zero, |_| {});
+    assert_eq!(s["estimate"]["method"], "specific_force");
+    let warnings = s["warnings"].to_string();
+    assert!(warnings.contains("carry no angular rate"), "{warnings}");
+    let no_attitude = run(&log, |o| o.overrides.attitude_topic = Some("none".into()));
+    assert_eq!(no_attitude["estimate"]["method"], "specific_force");
+    assert!(
+        no_attitude["estimate"]["method_reason"]
+            .as_str()
+            .unwrap()
+            .contains("no reference attitude")
+    );
+}
+
+#[test]
+fn a_reference_that_jumps_by_half_a_turn_is_counted_and_does_not_spoil_the_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let (log, truth) = simulate(dir.path(), "vehicle_transfer.toml", 2);
+    let jumped = dir.path().join("jump.mcap");
+    let t0 = 1_700_000_050_000_000_000u64;
+    rewrite(
+        &log,
+        &jumped,
+        |_| {},
+        |t, q| {
+            // 0.2 s of the reference turned by 180° about the vertical, mid-log.
+            if (t0..t0 + 200_000_000).contains(&t) {
+                let p = q.quaternion;
+                (
+                    q.quaternion.w,
+                    q.quaternion.x,
+                    q.quaternion.y,
+                    q.quaternion.z,
+                ) = (-p.z, -p.y, p.x, p.w);
+            }
+        },
+    );
+    let s = run(&jumped, |_| {});
+    let warnings = s["warnings"].to_string();
+    assert!(
+        warnings.contains("attitude windows were dropped"),
+        "{warnings}"
+    );
+    let mu = f3(&s["estimate"]["misalignment_rad"]);
+    let mu_true = f3(&truth["accelerometer"]["misalignment_rad"]);
+    for i in 0..3 {
+        assert!((mu[i] - mu_true[i]).abs().to_degrees() < 0.01, "μ[{i}]");
+    }
+}
+
+#[test]
+fn a_time_offset_beyond_the_search_range_is_warned_about() {
+    let dir = tempfile::tempdir().unwrap();
+    let (log, _) = simulate(dir.path(), "vehicle_transfer.toml", 3);
+    let s = run(&log, |o| o.max_time_offset_s = 0.01);
+    let warnings = s["warnings"].to_string();
+    assert!(warnings.contains("edge of the search range"), "{warnings}");
+}
+
+#[test]
+fn one_sigma_covers_the_truth_in_68_percent_of_50_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let states = [
+        ("bias_mps2", "bias_sigma_mps2", "accelerometer", "bias_mps2"),
+        (
+            "misalignment_rad",
+            "misalignment_sigma_rad",
+            "accelerometer",
+            "misalignment_rad",
+        ),
+        (
+            "gyro_bias_radps",
+            "gyro_bias_sigma_radps",
+            "gyroscope",
+            "bias_flu_radps",
+        ),
+    ];
+    let mut covered = [[0u32; 3]; 3];
+    let mut tau_covered = 0;
+    let seeds = 50;
+    for seed in 100..100 + seeds {
+        let (log, truth) = simulate(dir.path(), "vehicle_transfer.toml", seed);
+        let e = run(&log, |_| {})["estimate"].clone();
+        for (k, (value, sigma, group, key)) in states.iter().enumerate() {
+            let (x, s, t) = (f3(&e[value]), sigma3(&e[sigma]), f3(&truth[group][key]));
+            for i in 0..3 {
+                covered[k][i] += u32::from((x[i] - t[i]).abs() <= s[i]);
+            }
+        }
+        let tau = e["time_offset_s"].as_f64().unwrap();
+        let tau_sigma = e["time_offset_sigma_s"].as_f64().unwrap();
+        tau_covered += u32::from((tau - 0.015).abs() <= tau_sigma);
+        std::fs::remove_file(&log).unwrap();
+    }
+    let fraction = |n: u32| f64::from(n) / f64::from(seeds as u32);
+    let mut outside = Vec::new();
+    for ((value, ..), counts) in states.iter().zip(&covered) {
+        for (i, &n) in counts.iter().enumerate() {
+            eprintln!("{value}[{i}]: 1σ covers {:.2}", fraction(n));
+            if !(0.58..=0.78).contains(&fraction(n)) {
+                outside.push(format!("{value}[{i}] {:.2}", fraction(n)));
+            }
+        }
+    }
+    let f = fraction(tau_covered);
+    eprintln!("time_offset: 1σ covers {f:.2}");
+    if !(0.58..=0.78).contains(&f) {
+        outside.push(format!("time offset {f:.2}"));
+    }
+    assert!(
+        outside.is_empty(),
+        "1σ coverage outside 68 ± 10 %: {outside:?}"
+    );
+}
