@@ -12,7 +12,8 @@
 #   3. replay of a one-hour 200 Hz flight (bench/one_hour.toml, simulated here): input and
 #      output messages per second with and without --no-copy-input, and the ratio to a raw
 #      read + CDR decode with the mcap crate (crates/accalign-cli/benches/replay.rs), then a
-#      profile of the CLI replay (perf if it works here, else valgrind --tool=callgrind)
+#      profile of the CLI replay (perf if it works here, else valgrind --tool=callgrind); and
+#      the replay with the gyros (attitude matching) against --no-gyros, as a ratio
 #   4. peak RSS of `accalign replay` on a six-minute flight and on the one-hour one (10×)
 #
 # Usage: bench/run.sh            (from anywhere; about 10 minutes with the builds)
@@ -155,6 +156,8 @@ for mode in ("copy_input", "no_copy_input"):
     r = get(f"replay.{mode}.ratio_to_read_decode")
     target(f"replay {mode}: input msgs/s", f"{mps / 1e6:.3f} M", mps >= 1.5e6, ">= 1.5 M/s")
     target(f"replay {mode}: ratio to read+decode", f"{r:.2f}", r <= 2.0, "<= 2.0")
+r = get("replay.gyros.ratio_to_no_gyros")
+target("replay: with gyros / specific force alone", f"{r:.2f}", r <= 1.5, "<= 1.5x")
 for sfx in ("", "_no_copy"):
     a, b = get(f"rss.six_minutes{sfx}.peak_rss_kb"), get(f"rss.one_hour{sfx}.peak_rss_kb")
     target(f"peak RSS 1 h / 6 min{sfx.replace('_', ' ')}", f"{b / a:.2f} ({a / 1024:.1f} -> {b / 1024:.1f} MiB)", b <= 1.2 * a, "<= 1.2x")

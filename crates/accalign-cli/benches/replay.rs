@@ -100,9 +100,10 @@ fn read_decode(path: &Path, decode: bool) -> Run {
 }
 
 /// `accalign replay LOG -o OUT [--no-copy-input]` in this process.
-fn replay_run(log: &Path, out: &Path, copy_input: bool) -> Run {
+fn replay_run(log: &Path, out: &Path, copy_input: bool, gyros: bool) -> Run {
     let mut opts = ReplayOptions::new(log.to_owned());
     opts.copy_input = copy_input;
+    opts.gyros = gyros;
     opts.progress = false;
     let t0 = Instant::now();
     let file = File::create(out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
@@ -206,10 +207,10 @@ fn criterion_benches(c: &mut Criterion, log: &Path, out: &Path) {
     group.bench_function("read_only", |b| b.iter(|| read_decode(log, false)));
     group.bench_function("read_decode", |b| b.iter(|| read_decode(log, true)));
     group.bench_function("replay_copy_input", |b| {
-        b.iter(|| replay_run(log, out, true))
+        b.iter(|| replay_run(log, out, true, true))
     });
     group.bench_function("replay_no_copy_input", |b| {
-        b.iter(|| replay_run(log, out, false))
+        b.iter(|| replay_run(log, out, false, true))
     });
     group.finish();
 }
@@ -217,18 +218,19 @@ fn criterion_benches(c: &mut Criterion, log: &Path, out: &Path) {
 /// Interleaved rounds (floor, replay, replay without copies, …) on `log`.
 fn summary(log: &Path, out: &Path, rounds: usize) {
     let _ = read_decode(log, true); // warm the page cache
-    let mut runs: Vec<[Run; 6]> = Vec::new();
+    let mut runs: Vec<[Run; 7]> = Vec::new();
     for _ in 0..rounds {
         runs.push([
             read_decode(log, false),
             read_decode(log, true),
-            replay_run(log, out, true),
-            replay_run(log, out, false),
+            replay_run(log, out, true, true),
+            replay_run(log, out, false, true),
             stream_only(log),
             engine_only(log),
+            replay_run(log, out, true, false),
         ]);
     }
-    let col = |f: &dyn Fn(&[Run; 6]) -> f64| {
+    let col = |f: &dyn Fn(&[Run; 7]) -> f64| {
         let mut v: Vec<f64> = runs.iter().map(f).collect();
         median(&mut v)
     };
@@ -251,6 +253,13 @@ fn summary(log: &Path, out: &Path, rounds: usize) {
             col(&|r| r[k].seconds / r[1].seconds),
         );
     }
+    // The estimate with the gyros (attitude matching, theory §12) against specific force alone.
+    println!(
+        "RESULT replay.gyros seconds={:.3} seconds_no_gyros={:.3} ratio_to_no_gyros={:.2}",
+        col(&|r| r[2].seconds),
+        col(&|r| r[6].seconds),
+        col(&|r| r[2].seconds / r[6].seconds),
+    );
     for (k, name) in [(2usize, "copy_input"), (3, "no_copy_input")] {
         println!(
             "RESULT replay.{name} seconds={:.3} input_msgs_per_s={:.0} output_messages={} output_msgs_per_s={:.0} ratio_to_read_decode={:.2}",

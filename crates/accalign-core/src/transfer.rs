@@ -569,14 +569,38 @@ impl TransferAccumulator {
         solution
     }
 
-    fn solve_weighted(&self, mask: &[bool; JOINT_STATES], w: (f64, f64)) -> TransferSolution {
+    /// The weighted normal equations of the observable states among `mask`, with their
+    /// observability.
+    fn weighted(
+        &self,
+        mask: &[bool; JOINT_STATES],
+        w: (f64, f64),
+    ) -> (JointMatrix, JointVector, [bool; JOINT_STATES]) {
         let h = self.accel.info * w.0 + self.attitude.info * w.1;
         let g = self.accel.rhs * w.0 + self.attitude.rhs * w.1;
         let (h, g) = restrict(&h, &g, mask);
         let observable = lsq::observable(&h, mask);
         let (h_obs, g_obs) = restrict(&h, &g, &observable);
+        (h_obs, g_obs, observable)
+    }
+
+    fn solve_weighted(&self, mask: &[bool; JOINT_STATES], w: (f64, f64)) -> TransferSolution {
+        let (h_obs, g_obs, observable) = self.weighted(mask, w);
         let p = pseudo_inverse(&h_obs);
-        let x = p * g_obs;
+        self.solution(p * g_obs, p, observable, mask, w)
+    }
+
+    fn solution(
+        &self,
+        x: JointVector,
+        p: JointMatrix,
+        observable: [bool; JOINT_STATES],
+        mask: &[bool; JOINT_STATES],
+        w: (f64, f64),
+    ) -> TransferSolution {
+        let alone = |info: &JointMatrix| {
+            lsq::observable(&restrict(info, &JointVector::zeros(), mask).0, mask)
+        };
         let sigma = core::array::from_fn(|i| {
             if observable[i] {
                 sqrt(p[(i, i)].max(0.0))
@@ -595,8 +619,8 @@ impl TransferAccumulator {
             x,
             sigma,
             observable,
-            observable_accel: lsq::observable(&restrict(&self.accel.info, &g, mask).0, mask),
-            observable_attitude: lsq::observable(&restrict(&self.attitude.info, &g, mask).0, mask),
+            observable_accel: alone(&self.accel.info),
+            observable_attitude: alone(&self.attitude.info),
             covariance_unit: p,
             residual_rms: (rms(&self.accel), rms(&self.attitude)),
             weights: w,
@@ -760,4 +784,37 @@ pub enum LagPeak {
     AtEdge(f64),
     /// Not enough overlapping data.
     NoPeak,
+}
+
+#[cfg(feature = "std")]
+mod bounded {
+    use super::*;
+    use crate::solve::{BoundedSolution, SolveError, bounded_least_squares};
+    use nalgebra::{DMatrix, DVector};
+
+    impl TransferAccumulator {
+        /// [`Self::solve`] within `|x_i| ≤ limit[i]` (infinite for no bound), solved as a QP
+        /// with clarabel at the weights of the unbounded solution; with the bounds that are
+        /// active per state.
+        pub fn solve_bounded(
+            &self,
+            sel: &TransferSelection,
+            limit: &[f64; JOINT_STATES],
+        ) -> Result<(TransferSolution, [Option<bool>; JOINT_STATES]), SolveError> {
+            let mask = sel.mask();
+            let free = self.solve(sel);
+            let (h_obs, g_obs, observable) = self.weighted(&mask, free.weights);
+            let hi: Vec<f64> = (0..JOINT_STATES)
+                .map(|i| if observable[i] { limit[i] } else { 0.0 })
+                .collect();
+            let lo: Vec<f64> = hi.iter().map(|v| -v).collect();
+            let hd = DMatrix::from_fn(JOINT_STATES, JOINT_STATES, |i, j| h_obs[(i, j)]);
+            let gd = DVector::from_column_slice(g_obs.as_slice());
+            let BoundedSolution { x, active } = bounded_least_squares(&hd, &gd, &lo, &hi)?;
+            let x = JointVector::from_column_slice(x.as_slice());
+            let p = pseudo_inverse(&h_obs);
+            let active = core::array::from_fn(|i| if observable[i] { active[i] } else { None });
+            Ok((self.solution(x, p, observable, &mask, free.weights), active))
+        }
+    }
 }

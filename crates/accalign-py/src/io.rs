@@ -146,6 +146,14 @@ fn replay_arrays<'py>(py: Python<'py>, sink: ArraySink) -> PyResult<Bound<'py, P
         "misalignment_sigma_rad",
         rows(py, a.misalignment_sigma_rad)?,
     )?;
+    al.set_item("gyro_bias_radps", rows(py, a.gyro_bias_radps)?)?;
+    al.set_item("gyro_bias_sigma_radps", rows(py, a.gyro_bias_sigma_radps)?)?;
+    let (tau, tau_sigma): (Vec<f64>, Vec<f64>) =
+        a.time_offset_s.iter().map(|[t, s]| (*t, *s)).unzip();
+    al.set_item("time_offset_s", vec1(py, tau))?;
+    al.set_item("time_offset_sigma_s", vec1(py, tau_sigma))?;
+    al.set_item("lever_arm_m", rows(py, a.lever_arm_m)?)?;
+    al.set_item("lever_arm_sigma_m", rows(py, a.lever_arm_sigma_m)?)?;
     d.set_item("alignment", al)?;
     Ok(d)
 }
@@ -161,7 +169,8 @@ fn replay_arrays<'py>(py: Python<'py>, sink: ArraySink) -> PyResult<Bound<'py, P
     path, *, output=None, force=false, copy_input=true, position=None, imu_topic=None,
     fix_topic=None, velocity_topic=None, attitude_topic=None, platform="ned", window_s=2.0,
     gap_limit_s=1.0, max_bias=0.5, max_misalignment_deg=5.0, scale_factors=false,
-    mounting_deg=None, alignment_period_s=1.0, gravity_model="closed_form", d_model="exact"
+    mounting_deg=None, alignment_period_s=1.0, gravity_model="closed_form", d_model="exact",
+    gyros=true, max_time_offset_s=0.5, lever_arm_m=None, estimate_lever_arm=false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn replay<'py>(
@@ -185,6 +194,10 @@ pub fn replay<'py>(
     alignment_period_s: f64,
     gravity_model: &str,
     d_model: &str,
+    gyros: bool,
+    max_time_offset_s: f64,
+    lever_arm_m: Option<(f64, f64, f64)>,
+    estimate_lever_arm: bool,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
     let mut opts = ReplayOptions::new(path);
     opts.overrides = RoleOverrides {
@@ -216,6 +229,24 @@ pub fn replay<'py>(
     opts.d_model = named("d_model", d_model)?;
     opts.progress = false;
     opts.copy_input = copy_input && output.is_some();
+    opts.gyros = gyros;
+    if !(0.0..=10.0).contains(&max_time_offset_s) {
+        return Err(invalid(
+            "max_time_offset_s",
+            format!("expected seconds in [0, 10], got {max_time_offset_s}"),
+        ));
+    }
+    opts.max_time_offset_s = max_time_offset_s;
+    if let Some((x, y, z)) = lever_arm_m {
+        if ![x, y, z].iter().all(|c| c.is_finite() && c.abs() <= 100.0) {
+            return Err(invalid(
+                "lever_arm_m",
+                format!("expected three finite lengths within ±100 m, got ({x}, {y}, {z})"),
+            ));
+        }
+        opts.lever_arm_m = [x, y, z];
+    }
+    opts.estimate_lever_arm = estimate_lever_arm;
     let (sink, summary) = run_interruptible(py, move || {
         let mut sink = ArraySink::default();
         let summary = match &output {

@@ -56,6 +56,16 @@ pub struct AlignmentColumns {
     pub misalignment_rad: Vec<[f64; 3]>,
     /// 1-sigma of the misalignment (rad), NaN when not observable.
     pub misalignment_sigma_rad: Vec<[f64; 3]>,
+    /// Gyro bias (rad/s); NaN without gyros.
+    pub gyro_bias_radps: Vec<[f64; 3]>,
+    /// Its 1-sigma (rad/s), NaN when not observable.
+    pub gyro_bias_sigma_radps: Vec<[f64; 3]>,
+    /// Time offset of the IMU stamps (s) and its 1-sigma; NaN without gyros.
+    pub time_offset_s: Vec<[f64; 2]>,
+    /// Lever arm (m); NaN without gyros.
+    pub lever_arm_m: Vec<[f64; 3]>,
+    /// Its 1-sigma (m), NaN when held fixed or not observable.
+    pub lever_arm_sigma_m: Vec<[f64; 3]>,
 }
 
 /// Collects the replay into columns; copies of input messages are ignored.
@@ -117,6 +127,17 @@ impl Sink for ArraySink {
         a.misalignment_rad.push(rec.misalignment_rad);
         a.misalignment_sigma_rad
             .push(sigma(&rec.misalignment_sigma_rad));
+        let nan = [f64::NAN; 3];
+        let g = rec.gyro.as_ref();
+        a.gyro_bias_radps.push(g.map_or(nan, |g| g.gyro_bias_radps));
+        a.gyro_bias_sigma_radps
+            .push(g.map_or(nan, |g| sigma(&g.gyro_bias_sigma_radps)));
+        a.time_offset_s.push(g.map_or([f64::NAN; 2], |g| {
+            [g.time_offset_s, g.time_offset_sigma_s.unwrap_or(f64::NAN)]
+        }));
+        a.lever_arm_m.push(g.map_or(nan, |g| g.lever_arm_m));
+        a.lever_arm_sigma_m
+            .push(g.map_or(nan, |g| sigma(&g.lever_arm_sigma_m)));
         Ok(())
     }
 }

@@ -288,11 +288,14 @@ impl<'a> Engine<'a> {
         self.attitudes.close();
         self.drain(sink)?;
         if let Some((_, last)) = self.result.span_ns {
-            let est = match &mut self.transfer {
-                Some(t) => t.update(),
-                None => self.estimator.estimate(),
+            let rec = match &mut self.transfer {
+                Some(t) => {
+                    let g = t.update();
+                    self.record(last, &g.accel, Some(&g))
+                }
+                None => self.record(last, &self.estimator.estimate(), None),
             };
-            sink.alignment(last, &self.record(last, &est))?;
+            sink.alignment(last, &rec)?;
         }
         Ok(())
     }
@@ -456,19 +459,31 @@ impl<'a> Engine<'a> {
             .get_or_insert(t.saturating_add(period));
         if t >= next {
             self.next_alignment_ns = Some(t.saturating_add(period));
-            let est = match &mut self.transfer {
-                Some(tr) => tr.update(),
-                None => self.estimator.update(),
+            let rec = match &mut self.transfer {
+                Some(tr) => {
+                    let g = tr.update();
+                    self.record(t, &g.accel, Some(&g))
+                }
+                None => {
+                    let est = self.estimator.update();
+                    self.record(t, &est, None)
+                }
             };
-            sink.alignment(t, &self.record(t, &est))?;
+            sink.alignment(t, &rec)?;
         }
         Ok(())
     }
 
-    fn record(&self, t: TimeNs, est: &AlignmentEstimate) -> AlignmentRecord {
+    fn record(
+        &self,
+        t: TimeNs,
+        est: &AlignmentEstimate,
+        gyro: Option<&super::transfer::TransferEstimate>,
+    ) -> AlignmentRecord {
         AlignmentRecord::new(
             t,
             est,
+            gyro,
             self.result.sensor_axes,
             self.opts.states.scale_factor,
         )

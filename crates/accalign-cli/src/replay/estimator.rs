@@ -7,6 +7,8 @@ use accalign_core::alignment::{
 };
 use accalign_core::frames::{Body, Vector};
 
+use accalign_core::transfer::JOINT_STATES;
+
 use super::method::Choice;
 use super::nav::TimeNs;
 use super::transfer::TransferEstimate;
@@ -43,12 +45,21 @@ pub struct GyroStates {
 }
 
 impl FinalEstimate {
-    /// The final estimate with gyros (unconstrained: no bounds are applied).
-    pub fn with_gyros(estimate: TransferEstimate, mismatches: (u64, f64), method: Choice) -> Self {
+    /// The final estimate with gyros, `active` the bounds at which each joint state sits (the
+    /// accelerometer's bounds; the gyro states have none).
+    pub fn with_gyros(
+        (estimate, active, solve_failure): (
+            TransferEstimate,
+            [Option<bool>; JOINT_STATES],
+            Option<String>,
+        ),
+        mismatches: (u64, f64),
+        method: Choice,
+    ) -> Self {
         Self {
             estimate: estimate.accel,
-            active: [None; STATES],
-            solve_failure: None,
+            active: core::array::from_fn(|i| active[i]),
+            solve_failure,
             sigma_batches: estimate.batches,
             method,
             gyros: Some(GyroStates {

@@ -4,7 +4,7 @@
 //! gyros are alive and the coarse time offset of the IMU stamps (theory §12.3).
 
 use accalign_core::alignment::StateSelection;
-use accalign_core::transfer::{LagPeak, TransferSelection};
+use accalign_core::transfer::{JOINT_STATES, LagPeak, TransferSelection};
 use nalgebra::Vector3;
 
 use super::ReplayOptions;
@@ -124,9 +124,22 @@ pub fn choose(opts: &ReplayOptions, input: &Input, roles: &Roles) -> Result<Choi
             lever_arm_m: Vector3::new(r[0], r[1], r[2]),
             window_s,
             coarse_time_offset_s,
+            limits: limits(opts),
         }),
         reason: "the IMU has angular rates and the log a reference attitude: specific force and attitude matching with the gyros".into(),
         warnings,
+    })
+}
+
+/// The box of the final solve: the accelerometer states' bounds of the options, none on the
+/// gyro bias, lever arm and time offset.
+fn limits(opts: &ReplayOptions) -> [f64; JOINT_STATES] {
+    let b = &opts.bounds;
+    core::array::from_fn(|i| match i {
+        0..3 => b.max_bias_mps2,
+        3..6 => b.max_misalignment_rad,
+        6..9 => b.max_scale_factor_error,
+        _ => f64::INFINITY,
     })
 }
 

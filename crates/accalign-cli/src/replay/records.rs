@@ -1,6 +1,7 @@
 //! The JSON records written on `/accalign/d_terms`, `/accalign/vertical` and
 //! `/accalign/alignment` (conventions §5); their JSON Schemas are in `schemas/`.
 
+use super::transfer::TransferEstimate;
 use accalign_core::alignment::{AlignmentEstimate, StateGroup};
 use accalign_core::compensate::Compensated;
 use accalign_core::frames::{Body, Ned, Vector};
@@ -114,6 +115,41 @@ pub struct AlignmentRecord {
     pub observable: Observable,
     /// Residual RMS per axis (m/s²).
     pub residual_rms_mps2: [f64; 3],
+    /// The states of the gyros (theory §12), absent when they are not used.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub gyro: Option<GyroRecord>,
+}
+
+/// The gyro states of a running estimate, in the input's axes.
+#[derive(Clone, Debug, Serialize)]
+pub struct GyroRecord {
+    /// Gyro bias (rad/s).
+    pub gyro_bias_radps: [f64; 3],
+    /// Its 1-sigma; null when not observable.
+    pub gyro_bias_sigma_radps: [Option<f64>; 3],
+    /// Time offset of the IMU stamps (s).
+    pub time_offset_s: f64,
+    /// Its 1-sigma; null when not observable.
+    pub time_offset_sigma_s: Option<f64>,
+    /// Lever arm (m).
+    pub lever_arm_m: [f64; 3],
+    /// Its 1-sigma; null when not estimated or not observable.
+    pub lever_arm_sigma_m: [Option<f64>; 3],
+}
+
+impl GyroRecord {
+    /// The record of the gyro states of `e` (FRD) in the input's `axes`.
+    pub fn new(e: &TransferEstimate, axes: Axes) -> Self {
+        let (tau, tau_sigma, tau_observable) = e.time_offset;
+        Self {
+            gyro_bias_radps: in_sensor_axes(e.gyro_bias.value, axes),
+            gyro_bias_sigma_radps: sigma3(&e.gyro_bias.sigma),
+            time_offset_s: tau,
+            time_offset_sigma_s: (tau_observable && tau_sigma.is_finite()).then_some(tau_sigma),
+            lever_arm_m: in_sensor_axes(e.lever_arm.value, axes),
+            lever_arm_sigma_m: sigma3(&e.lever_arm.sigma),
+        }
+    }
 }
 
 /// Observability flags per axis.
@@ -194,8 +230,15 @@ fn sigma3(s: &[f64]) -> [Option<f64>; 3] {
 }
 
 impl AlignmentRecord {
-    /// The record of an estimate (states in FRD) in the input's `axes`.
-    pub fn new(t_ns: u64, e: &AlignmentEstimate, axes: Axes, with_scale: bool) -> Self {
+    /// The record of an estimate (states in FRD) in the input's `axes`, with the gyro states
+    /// when the gyros are used.
+    pub fn new(
+        t_ns: u64,
+        e: &AlignmentEstimate,
+        gyro: Option<&TransferEstimate>,
+        axes: Axes,
+        with_scale: bool,
+    ) -> Self {
         let axes_sigma = |g: &StateGroup| sigma3(&in_sensor_axes(g.sigma, axes).map(f64::abs));
         Self {
             timestamp: JsonTime::from_ns(t_ns),
@@ -213,6 +256,7 @@ impl AlignmentRecord {
                 scale_factor: with_scale.then_some(e.scale_factor.observable),
             },
             residual_rms_mps2: e.residual_rms_mps2,
+            gyro: gyro.map(|g| GyroRecord::new(g, axes)),
         }
     }
 }

@@ -365,14 +365,27 @@ impl Summary {
                 180.0 / std::f64::consts::PI * 3600.0,
             );
         }
-        if let (Some(x), Some(sg)) = (&e.lever_arm_m, &e.lever_arm_sigma_m) {
-            row(&mut s, "lever arm [m]", x, sg, 1.0);
+        match (&e.lever_arm_m, &e.lever_arm_sigma_m) {
+            (Some(x), Some(sg)) if sg.iter().any(Option::is_some) => {
+                row(&mut s, "lever arm [m]", x, sg, 1.0);
+            }
+            (Some(x), _) => {
+                let _ = writeln!(
+                    s,
+                    "  {:<22}{:>7.4}         {:>7.4}         {:>7.4}  (held)",
+                    "lever arm [m]",
+                    x[0] + 0.0,
+                    x[1] + 0.0,
+                    x[2] + 0.0
+                );
+            }
+            _ => {}
         }
         if let Some(tau) = e.time_offset_s {
             let sigma = e
                 .time_offset_sigma_s
-                .map_or(" (n/o)".to_owned(), |sg| format!("±{:.2}", sg * 1e3));
-            let _ = writeln!(s, "  {:<22}{:>7.2}{sigma}", "time offset [ms]", tau * 1e3);
+                .map_or(" (n/o)".to_owned(), |sg| format!("±{:.3}", sg * 1e3));
+            let _ = writeln!(s, "  {:<22}{:>7.3}{sigma}", "time offset [ms]", tau * 1e3);
         }
         let r = &self.residual.rms_mps2;
         let _ = writeln!(
@@ -447,7 +460,19 @@ fn gyro_summary(g: &GyroStates, axes: Axes, warnings: &mut Vec<String>) -> GyroS
             (tau_observable && tau_sigma.is_finite()).then_some(tau_sigma),
         ),
         attitude_rms_rad: e.attitude_rms_rad,
-        reasons: e.reasons.iter().cloned().collect(),
+        reasons: e
+            .reasons
+            .iter()
+            .map(|(k, v)| (k.clone(), axis_words(v, axes)))
+            .collect(),
+    }
+}
+
+/// A reason's axis words (written for FRD) in the input's axes.
+fn axis_words(reason: &str, axes: Axes) -> String {
+    match axes {
+        Axes::Frd => reason.to_owned(),
+        Axes::Flu => reason.replace("right (y)", "left (y)").replace("down (z)", "up (z)"),
     }
 }
 

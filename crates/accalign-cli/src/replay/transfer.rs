@@ -50,6 +50,8 @@ pub struct TransferOptions {
     pub window_s: f64,
     /// The coarse time offset applied to the IMU stamps (s).
     pub coarse_time_offset_s: f64,
+    /// Bound on |x_i| per joint state of the final solve (infinite: none).
+    pub limits: [f64; JOINT_STATES],
 }
 
 /// A compensated sample waiting for the angular-acceleration fit.
@@ -265,14 +267,21 @@ impl Transfer {
     }
 
     /// Solves what was pushed; the solution becomes the running one.
-    pub fn update(&mut self) -> AlignmentEstimate {
+    pub fn update(&mut self) -> TransferEstimate {
         let sol = self.total().solve(&self.opts.selection);
         self.running = Some(sol);
-        self.estimate(&sol).accel
+        self.estimate(&sol)
     }
 
-    /// The final estimate from everything pushed.
-    pub fn finish(&mut self) -> TransferEstimate {
+    /// The final estimate from everything pushed, solved within the bounds (the unbounded
+    /// solution when the bounded solve fails, with why); the bounds active per state.
+    pub fn finish(
+        &mut self,
+    ) -> (
+        TransferEstimate,
+        [Option<bool>; JOINT_STATES],
+        Option<String>,
+    ) {
         // The last samples (all of them in a log too short to fill the span) are fitted over
         // what there is before them.
         let first = if self.started { HALF_SPAN } else { 0 };
@@ -281,8 +290,20 @@ impl Transfer {
         }
         self.held.clear();
         self.end_batch();
-        let sol = self.accumulator.solve(&self.opts.selection);
-        self.estimate(&sol)
+        match self
+            .accumulator
+            .solve_bounded(&self.opts.selection, &self.opts.limits)
+        {
+            Ok((sol, active)) => (self.estimate(&sol), active, None),
+            Err(e) => {
+                let sol = self.accumulator.solve(&self.opts.selection);
+                (
+                    self.estimate(&sol),
+                    [None; JOINT_STATES],
+                    Some(e.to_string()),
+                )
+            }
+        }
     }
 
     /// The estimate of `sol` with each 1-sigma the larger of the white-noise one and the batch

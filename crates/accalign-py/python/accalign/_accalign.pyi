@@ -255,6 +255,10 @@ def replay(
     alignment_period_s: float = 1.0,
     gravity_model: str = "closed_form",
     d_model: str = "exact",
+    gyros: bool = True,
+    max_time_offset_s: float = 0.5,
+    lever_arm_m: Optional[Tuple[float, float, float]] = None,
+    estimate_lever_arm: bool = False,
 ) -> Tuple[Dict[str, Any], str]:
     """``accalign replay`` of the log ``path`` with the options of ``ReplayOptions`` by
     keyword (``position`` deg, deg, m; ``window_s``, ``gap_limit_s``, ``alignment_period_s``

@@ -99,6 +99,13 @@ def _topic(name: str, value: Any) -> Optional[str]:
     return value
 
 
+def _time_offset(name: str, value: Any) -> float:
+    out = _real(name, value)
+    if not 0.0 <= out <= 10.0:
+        raise ValueError(f"{name} must be in [0, 10] s, got {out}")
+    return out
+
+
 def _flag(name: str, value: Any) -> bool:
     if not isinstance(value, bool):
         raise TypeError(f"{name} must be True or False, got {type(value).__name__}")
@@ -126,6 +133,10 @@ def replay(
     alignment_period_s: float = 1.0,
     gravity_model: str = "closed_form",
     d_model: str = "exact",
+    gyros: bool = True,
+    max_time_offset_s: float = 0.5,
+    lever_arm_m: Optional[Sequence[float]] = None,
+    estimate_lever_arm: bool = False,
 ) -> Dict[str, Any]:
     """Compensates the accelerometer triad of the MCAP log ``path`` for the motion of its base
     and estimates its bias and mounting misalignment — ``accalign replay`` (conventions §4–§5).
@@ -179,6 +190,17 @@ def replay(
         Normal gravity model (see :data:`accalign.GRAVITY_MODELS`).
     d_model : {"exact", "harlan", "paper_spherical", "paper_geocentric"}
         Model of the motion term (see :data:`accalign.D_MODELS`).
+    gyros : bool
+        With a reference attitude channel and angular rates in the IMU messages, integrate the
+        gyros against the reference (transfer alignment, theory §12): mounting, gyro bias and
+        time offset jointly with the accelerometer states (``--no-gyros`` when false).
+    max_time_offset_s : float
+        Search range of the time offset of the IMU stamps (s, in [0, 10]; 0: stamps as they
+        are).
+    lever_arm_m : (x, y, z), optional
+        Position of the IMU from the reference point in the IMU message axes (m).
+    estimate_lever_arm : bool
+        Estimate the lever arm, starting from ``lever_arm_m``.
 
     Returns
     -------
@@ -201,7 +223,10 @@ def replay(
           m/s²) used;
         * ``alignment``: the running estimate, M rows: ``t`` (M,) s, ``bias_mps2``,
           ``bias_sigma_mps2`` (M, 3) m/s², ``misalignment_rad``, ``misalignment_sigma_rad``
-          (M, 3) rad (1-sigma NaN where not observable);
+          (M, 3) rad (1-sigma NaN where not observable); with the gyros also
+          ``gyro_bias_radps``, ``gyro_bias_sigma_radps`` (M, 3) rad/s, ``time_offset_s``,
+          ``time_offset_sigma_s`` (M,) s, ``lever_arm_m``, ``lever_arm_sigma_m`` (M, 3) m
+          (NaN without gyros);
         * ``summary``: the summary of ``accalign replay --summary`` as a dict (final bounded
           estimate with 1-sigma, counts, residuals, D-term statistics in mGal, warnings).
 
@@ -245,6 +270,10 @@ def replay(
         alignment_period_s=_positive("alignment_period_s", alignment_period_s),
         gravity_model=check_choice("gravity_model", gravity_model, GRAVITY_MODELS),
         d_model=check_choice("d_model", d_model, D_MODELS),
+        gyros=_flag("gyros", gyros),
+        max_time_offset_s=_time_offset("max_time_offset_s", max_time_offset_s),
+        lever_arm_m=_triple("lever_arm_m", lever_arm_m, "(x, y, z) in metres"),
+        estimate_lever_arm=_flag("estimate_lever_arm", estimate_lever_arm),
     )
     arrays["summary"] = json.loads(summary)
     return arrays

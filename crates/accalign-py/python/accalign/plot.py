@@ -101,6 +101,28 @@ def _d_terms(value: Any, n: int) -> Dict[str, np.ndarray]:
     return {"D1": a[:, 0], "D2": a[:, 1], "D": a[:, 2]}
 
 
+def _state_panel(ax, ta, m, alignment, key, sigma_key, unit, symbol, ylabel, title) -> None:
+    """One running estimate per axis with its 1-sigma band, framed on the 5–95 % range."""
+    x = _series(f"alignment.{key}", alignment[key], m, 3)
+    sig = _series(f"alignment.{sigma_key}", alignment[sigma_key], m, 3)
+    for i, axis in enumerate("xyz"):
+        line = ax.plot(ta, x[:, i] * unit, linewidth=1.0, label=f"{symbol}_{axis}")[0]
+        ax.fill_between(
+            ta, (x[:, i] - sig[:, i]) * unit, (x[:, i] + sig[:, i]) * unit,
+            color=line.get_color(), alpha=0.2, linewidth=0,
+        )
+    finite = x[np.isfinite(x)] * unit
+    if finite.size:
+        # Early estimates of a barely observable state can be far off: frame the bulk.
+        lo, hi = np.percentile(finite, [5.0, 95.0])
+        pad = max(0.5 * (hi - lo), 0.05)
+        ax.set_ylim(lo - pad, hi + pad)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize="small")
+    ax.legend(loc="upper right", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+
 def plot_replay(
     result: Mapping[str, Any],
     path: PathLike,
@@ -116,7 +138,8 @@ def plot_replay(
     ``normal_gravity_mps2`` is given, else m/s²); the apparent-vertical angle θ (mrad, raw
     and compensated); and, if ``alignment`` is given, the misalignment estimate per axis
     (mrad) with its 1-sigma band (framing the 5–95 % range of the estimates, so that early,
-    poorly determined values do not hide the converged ones).
+    poorly determined values do not hide the converged ones), and when the gyros were used
+    (``alignment["gyro_bias_radps"]`` finite) the gyro bias (°/h) with its band.
 
     Returns
     -------
@@ -147,7 +170,10 @@ def plot_replay(
     theta = _series("theta_rad", result["theta_rad"], n)
     alignment = result.get("alignment")
 
-    rows = 4 if alignment is not None else 3
+    gyro = alignment is not None and np.isfinite(
+        np.asarray(alignment.get("gyro_bias_radps", [[np.nan] * 3]), dtype=np.float64)
+    ).any()
+    rows = 3 + (alignment is not None) + bool(gyro)
     fig = Figure(figsize=(9.0, 2.4 * rows), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     axes = fig.subplots(rows, 1, sharex=True)
@@ -186,25 +212,15 @@ def plot_replay(
         m = ta.shape[0] if ta.ndim == 1 else None
         if m is None:
             raise ValueError(f"result['alignment']['t'] must have shape (M,), got {ta.shape}")
-        mu = _series("alignment.misalignment_rad", alignment["misalignment_rad"], m, 3)
-        sig = _series("alignment.misalignment_sigma_rad", alignment["misalignment_sigma_rad"], m, 3)
-        ax = axes[3]
-        for i, axis in enumerate("xyz"):
-            line = ax.plot(ta, mu[:, i] * 1e3, linewidth=1.0, label=f"μ_{axis}")[0]
-            ax.fill_between(
-                ta, (mu[:, i] - sig[:, i]) * 1e3, (mu[:, i] + sig[:, i]) * 1e3,
-                color=line.get_color(), alpha=0.2, linewidth=0,
+        _state_panel(
+            axes[3], ta, m, alignment, "misalignment_rad", "misalignment_sigma_rad", 1e3,
+            "μ", "misalignment (mrad)", "misalignment estimate ± 1σ",
+        )
+        if gyro:
+            _state_panel(
+                axes[4], ta, m, alignment, "gyro_bias_radps", "gyro_bias_sigma_radps",
+                180.0 / np.pi * 3600.0, "b_g", "gyro bias (°/h)", "gyro bias estimate ± 1σ",
             )
-        finite = mu[np.isfinite(mu)] * 1e3
-        if finite.size:
-            # Early estimates of a barely observable state can be far off: frame the bulk.
-            lo, hi = np.percentile(finite, [5.0, 95.0])
-            pad = max(0.5 * (hi - lo), 0.05)
-            ax.set_ylim(lo - pad, hi + pad)
-        ax.set_ylabel("misalignment (mrad)")
-        ax.set_title("misalignment estimate ± 1σ", fontsize="small")
-        ax.legend(loc="upper right", fontsize="small")
-        ax.grid(True, alpha=0.3)
 
     axes[-1].set_xlabel("t − t₀ (s)")
     out = os.fspath(path)
