@@ -402,7 +402,7 @@ def test_simulate_errors(tmp_path):
 # ---------------------------------------------------------------------------------------------
 
 
-def test_plot_of_a_real_replay_is_a_png(survey, tmp_path):
+def test_plot_of_a_real_replay_is_a_png(survey, survey_log, tmp_path):
     pytest.importorskip("matplotlib")
     from accalign.plot import plot_replay
 
@@ -411,7 +411,31 @@ def test_plot_of_a_real_replay_is_a_png(survey, tmp_path):
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
     width, height = int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
-    assert (width, height) == (900, 960)  # four panels: the alignment is drawn
+    # Five panels: the sample log is replayed with the gyros, so the gyro bias is drawn too.
+    assert (width, height) == (900, 1200)
+    without = tmp_path / "survey_no_gyros.png"
+    plot_replay(accalign.replay(survey_log, gyros=False), without)
+    data = without.read_bytes()
+    assert int.from_bytes(data[20:24], "big") == 960  # four panels: no gyro states
+
+
+def test_replay_with_gyros_returns_the_gyro_states(survey_log):
+    r = accalign.replay(survey_log)
+    e, a = r["summary"]["estimate"], r["alignment"]
+    assert e["method"] == "specific_force+attitude"
+    assert np.asarray(a["gyro_bias_radps"]).shape == (len(a["t"]), 3)
+    assert np.isfinite(a["time_offset_s"]).all()
+    # The last running estimate (before the last samples and the bounded solve) is the final
+    # one within a small part of its 1-sigma.
+    diff = np.abs(np.asarray(a["gyro_bias_radps"][-1]) - e["gyro_bias_radps"])
+    assert (diff < 0.1 * np.asarray(e["gyro_bias_sigma_radps"])).all(), diff
+    alone = accalign.replay(survey_log, gyros=False)
+    assert alone["summary"]["estimate"]["method"] == "specific_force"
+    assert np.isnan(alone["alignment"]["gyro_bias_radps"]).all()
+    with pytest.raises(ValueError, match="max_time_offset_s"):
+        accalign.replay(survey_log, max_time_offset_s=11.0)
+    with pytest.raises(TypeError, match="lever_arm_m"):
+        accalign.replay(survey_log, lever_arm_m="1,2,3")
 
 
 # ---------------------------------------------------------------------------------------------

@@ -472,7 +472,9 @@ fn gyro_summary(g: &GyroStates, axes: Axes, warnings: &mut Vec<String>) -> GyroS
 fn axis_words(reason: &str, axes: Axes) -> String {
     match axes {
         Axes::Frd => reason.to_owned(),
-        Axes::Flu => reason.replace("right (y)", "left (y)").replace("down (z)", "up (z)"),
+        Axes::Flu => reason
+            .replace("right (y)", "left (y)")
+            .replace("down (z)", "up (z)"),
     }
 }
 
