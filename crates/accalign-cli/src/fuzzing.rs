@@ -246,7 +246,16 @@ fn json_seeds() -> Vec<Vec<u8>> {
     let imu = JsonImu {
         timestamp,
         frame_id: "imu".into(),
-        linear_acceleration: vector3(0.0, 0.0, -9.8),
+        linear_acceleration: Some(vector3(0.0, 0.0, -9.8)),
+        angular_velocity: Some(vector3(0.0, 0.0, 0.0)),
+        ..JsonImu::default()
+    };
+    let increments = JsonImu {
+        timestamp,
+        frame_id: "imu".into(),
+        delta_v: Some(vector3(0.0, 0.0, -0.098)),
+        delta_theta: Some(vector3(1e-6, 0.0, 0.0)),
+        interval_s: Some(0.01),
         ..JsonImu::default()
     };
     let nav = NavState {
@@ -268,10 +277,15 @@ fn json_seeds() -> Vec<Vec<u8>> {
         altitude: 3.5,
         ..LocationFix::default()
     };
-    [imu.encode(), nav.encode(), fix.encode()]
-        .into_iter()
-        .map(|m| m.unwrap_or_default())
-        .collect()
+    [
+        imu.encode(),
+        increments.encode(),
+        nav.encode(),
+        fix.encode(),
+    ]
+    .into_iter()
+    .map(|m| m.unwrap_or_default())
+    .collect()
 }
 
 const PSINS_SEED: &str = "% seed\n0 0 -90.6 0 0 0\n34.246048 108.909664 380 0 10 9.780327\n\

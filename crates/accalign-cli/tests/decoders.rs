@@ -264,16 +264,16 @@ fn json_messages_round_trip_and_tolerate_extra_fields() {
         timestamp: Some(JsonTime { sec: 10, nsec: 5 }),
         frame_id: "imu".into(),
         axes: Axes::Frd,
-        angular_velocity: Vector3 {
+        angular_velocity: Some(Vector3 {
             x: 0.0,
             y: 0.0,
             z: 0.1,
-        },
-        linear_acceleration: Vector3 {
+        }),
+        linear_acceleration: Some(Vector3 {
             x: 0.0,
             y: 0.0,
             z: -9.8,
-        },
+        }),
         ..JsonImu::default()
     };
     assert_eq!(
@@ -488,12 +488,22 @@ fn json_encoders_match_their_schemas() {
         down: 3.0,
     });
     let t = Some(JsonTime { sec: 1, nsec: 2 });
+    let zero = Some(Vector3::default());
     check(&JsonImu {
         timestamp: t,
         orientation: q,
         orientation_covariance: Some([0.0; 9]),
+        angular_velocity: zero,
         angular_velocity_covariance: Some([0.0; 9]),
+        linear_acceleration: zero,
         linear_acceleration_covariance: Some([0.0; 9]),
+        ..JsonImu::default()
+    });
+    check(&JsonImu {
+        timestamp: t,
+        delta_v: zero,
+        delta_theta: zero,
+        interval_s: Some(0.01),
         ..JsonImu::default()
     });
     check(&NavState {
@@ -509,4 +519,54 @@ fn json_encoders_match_their_schemas() {
         position_covariance_type: Some(0),
         ..LocationFix::default()
     });
+}
+
+#[test]
+fn json_increments_are_rates_at_mid_interval_and_bad_ones_are_rejected() {
+    let v = |x: f64, y: f64, z: f64| Vector3 { x, y, z };
+    let m = JsonImu {
+        timestamp: Some(JsonTime { sec: 10, nsec: 0 }),
+        axes: Axes::Flu,
+        delta_v: Some(v(0.01, 0.02, 0.098)),
+        delta_theta: Some(v(1e-4, -2e-4, 3e-4)),
+        interval_s: Some(0.01),
+        ..JsonImu::default()
+    };
+    let s = sample::imu_from_json(&JsonImu::decode(&m.encode().unwrap()).unwrap(), 0).unwrap();
+    assert_eq!(s.time.time_ns, 10_000_000_000 - 5_000_000, "mid-interval");
+    // FLU → FRD flips y and z; the mean rate is the increment over the interval.
+    let f = s.specific_force_mps2.to_array();
+    let w = s.angular_rate_radps.to_array();
+    for (got, want) in f.iter().zip([1.0, -2.0, -9.8]) {
+        assert!((got - want).abs() < 1e-12, "{f:?}");
+    }
+    for (got, want) in w.iter().zip([0.01, 0.02, -0.03]) {
+        assert!((got - want).abs() < 1e-12, "{w:?}");
+    }
+    let inc = s.increment.unwrap();
+    assert_eq!(inc.interval_s, 0.01);
+    let nan = JsonImu {
+        delta_theta: Some(v(f64::NAN, 0.0, 0.0)),
+        ..m.clone()
+    };
+    assert_eq!(
+        sample::imu_from_json(&nan, 0).unwrap_err(),
+        Rejection::NonFinite("delta_theta")
+    );
+    let zero_interval = JsonImu {
+        interval_s: Some(0.0),
+        ..m.clone()
+    };
+    assert_eq!(
+        sample::imu_from_json(&zero_interval, 0).unwrap_err(),
+        Rejection::NoMeasurement
+    );
+    let nothing = JsonImu {
+        timestamp: m.timestamp,
+        ..JsonImu::default()
+    };
+    assert_eq!(
+        sample::imu_from_json(&nothing, 0).unwrap_err(),
+        Rejection::NoMeasurement
+    );
 }

@@ -189,16 +189,16 @@ fn json_imu_channel_in_frd() {
                 timestamp: Some(JsonTime::from_ns(t)),
                 frame_id: "imu".into(),
                 axes: Axes::Frd,
-                linear_acceleration: Vector3 {
+                linear_acceleration: Some(Vector3 {
                     x: 0.005 * noise(i),
                     y: 0.0,
                     z: -9.8062 + 0.005 * noise(i + 1),
-                },
-                angular_velocity: Vector3 {
+                }),
+                angular_velocity: Some(Vector3 {
                     x: 0.0,
                     y: 0.0,
                     z: 1e-4,
-                },
+                }),
                 ..JsonImu::default()
             };
             (0, t, m.encode().expect("encode"))

@@ -419,7 +419,7 @@ fn json_log_is_consistent_with_the_core() {
         let c_bn = attitude_from_ned_quaternion(&q).unwrap_or_else(|e| panic!("{e:?}"));
         let expected: Vector<Body> = comp.expected_reading(&c_bn, &state);
         let imu = &imu_at[t];
-        let got = flu_to_frd() * imu.linear_acceleration.to_core::<Flu>();
+        let got = flu_to_frd() * imu.linear_acceleration.unwrap().to_core::<Flu>();
         worst = worst.max((got - expected).norm());
         count += 1;
     }

@@ -319,3 +319,55 @@ fn one_sigma_covers_the_truth_in_68_percent_of_50_seeds() {
         "1σ coverage outside 68 ± 10 %: {outside:?}"
     );
 }
+
+#[test]
+fn increments_and_rates_of_the_same_motion_give_the_same_estimate() {
+    // Without noise and with the reference at 100 Hz (the JSON log carries the attitude in its
+    // NavState messages), the two logs differ only in how the IMU records the motion.
+    let text = std::fs::read_to_string(scenario("vehicle_transfer.toml")).unwrap();
+    let mut text = text.replace("gnss_hz = 10.0", "gnss_hz = 100.0");
+    for key in [
+        "noise_density_ug_per_rthz",
+        "noise_deg_per_rth",
+        "horizontal_sigma_m",
+        "vertical_sigma_m",
+        "velocity_sigma_mps",
+    ] {
+        let start = text.find(&format!("{key} = ")).unwrap();
+        let end = start + text[start..].find('\n').unwrap();
+        text.replace_range(start..end, &format!("{key} = 0.0"));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let estimate = |format: Format, name: &str| {
+        let source =
+            Source::from_text(text.clone(), "vehicle_transfer", Path::new("inline")).unwrap();
+        let log = dir.path().join(format!("{name}.mcap"));
+        let files = Files {
+            log: log.clone(),
+            truth: simulate::default_truth_path(&log),
+            force: true,
+        };
+        simulate::run(&source, format, Some(&files), false, &mut ()).unwrap();
+        run(&log, |_| {})["estimate"].clone()
+    };
+    let (rates, increments) = (
+        estimate(Format::Json, "rates"),
+        estimate(Format::JsonIncrements, "increments"),
+    );
+    assert_eq!(increments["method"], "specific_force+attitude");
+    let (a, b) = (
+        f3(&rates["misalignment_rad"]),
+        f3(&increments["misalignment_rad"]),
+    );
+    for i in 0..3 {
+        assert!(
+            (a[i] - b[i]).abs() < 1e-6,
+            "μ[{i}]: rates {} increments {}",
+            a[i],
+            b[i]
+        );
+    }
+    let dt =
+        rates["time_offset_s"].as_f64().unwrap() - increments["time_offset_s"].as_f64().unwrap();
+    assert!(dt.abs() < 1e-5, "time offsets differ by {dt} s");
+}

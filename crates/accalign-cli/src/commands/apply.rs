@@ -154,10 +154,16 @@ fn corrected_data(
         }
         MessageKind::JsonImu => {
             let mut m = JsonImu::decode(raw).map_err(|e| Error::data(e.to_string()))?;
-            m.linear_acceleration = match m.axes {
-                Axes::Flu => Vector3::from_core(&f.to_flu()),
-                Axes::Frd => Vector3::from_core(&f),
+            let in_axes = |v: Vector<Body>| match m.axes {
+                Axes::Flu => Vector3::from_core(&v.to_flu()),
+                Axes::Frd => Vector3::from_core(&v),
             };
+            // An integrating IMU's message: its velocity increment is the corrected mean
+            // specific force over the interval.
+            match (m.delta_v, m.interval_s) {
+                (Some(_), Some(dt)) => m.delta_v = Some(in_axes(f * dt)),
+                _ => m.linear_acceleration = Some(in_axes(f)),
+            }
             m.encode()
         }
         other => return Err(Error::internal(format!("{other} is not an IMU type"))),

@@ -41,6 +41,9 @@ fn format_help(f: Format) -> &'static str {
     match f {
         Format::Ros2 => "ROS 2 messages (CDR, ros2msg schemas), profile `ros2`",
         Format::Json => "The project's JSON schemas `accalign.Imu` and `accalign.NavState`",
+        Format::JsonIncrements => {
+            "As json, the IMU as velocity and angle increments (delta_v, delta_theta, interval_s)"
+        }
     }
 }
 

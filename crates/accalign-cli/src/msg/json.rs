@@ -85,16 +85,27 @@ pub struct JsonImu {
     /// Row-major 3×3 (rad²); `[0] == -1` → no orientation.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub orientation_covariance: Option<[f64; 9]>,
-    /// Angular rate in body axes (rad/s).
-    pub angular_velocity: Vector3,
+    /// Angular rate in body axes (rad/s); absent when the message carries increments.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub angular_velocity: Option<Vector3>,
     /// Row-major 3×3 ((rad/s)²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub angular_velocity_covariance: Option<[f64; 9]>,
-    /// Specific force in body axes (m/s²).
-    pub linear_acceleration: Vector3,
+    /// Specific force in body axes (m/s²); absent when the message carries increments.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub linear_acceleration: Option<Vector3>,
     /// Row-major 3×3 ((m/s²)²).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub linear_acceleration_covariance: Option<[f64; 9]>,
+    /// Velocity increment `∫ f dt` over the interval ending at the stamp, body axes (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_v: Option<Vector3>,
+    /// Angle increment `∫ ω dt` over the same interval, body axes (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub delta_theta: Option<Vector3>,
+    /// Length of the interval (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interval_s: Option<f64>,
 }
 
 impl JsonImu {

@@ -63,6 +63,8 @@ pub enum Rejection {
     NoOrientation,
     /// An `accalign.NavState` used for velocity carries no `velocity_ned`.
     NoVelocity,
+    /// An `accalign.Imu` with neither rates nor increments (or a non-positive interval).
+    NoMeasurement,
 }
 
 impl Rejection {
@@ -75,6 +77,7 @@ impl Rejection {
             Rejection::InvalidQuaternion => "invalid_quaternion",
             Rejection::NoOrientation => "no_orientation",
             Rejection::NoVelocity => "no_velocity",
+            Rejection::NoMeasurement => "no_measurement",
         }
     }
 }
@@ -94,6 +97,20 @@ pub struct ImuSample {
     pub angular_rate_radps: Vector<Body>,
     /// `C_b^n` when the message carries an orientation estimate.
     pub attitude: Option<Rotation<Body, Ned>>,
+    /// The increments when the message carries them (the rates are then their means and the
+    /// time the middle of the interval).
+    pub increment: Option<Increment>,
+}
+
+/// Velocity and angle increments of an integrating IMU over one interval (conventions §4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Increment {
+    /// `∫ f dt` (m/s, FRD).
+    pub delta_v: Vector<Body>,
+    /// `∫ ω dt` (rad, FRD).
+    pub delta_theta: Vector<Body>,
+    /// Length of the interval (s).
+    pub interval_s: f64,
 }
 
 /// GNSS fix status of a position sample.
@@ -243,6 +260,7 @@ fn imu_sample(
         specific_force_mps2: body_vector(accel, axes),
         angular_rate_radps: body_vector(gyro, axes),
         attitude: orientation.and_then(|q| attitude_for_axes(q, axes).ok()),
+        increment: None,
     })
 }
 
@@ -261,18 +279,53 @@ pub fn imu_from_ros(m: &Imu, log_time_ns: u64) -> Result<ImuSample, Rejection> {
     )
 }
 
-/// `accalign.Imu` (axes per its `axes` field) → IMU sample (FRD).
+/// `accalign.Imu` (axes per its `axes` field) → IMU sample (FRD). A message with `delta_v`,
+/// `delta_theta` and `interval_s` is used as increments: the rates are their means and the
+/// sample's time the middle of the interval (conventions §4, theory §12.1).
 pub fn imu_from_json(m: &JsonImu, log_time_ns: u64) -> Result<ImuSample, Rejection> {
     let time = SampleTime::from_stamp_or_log(m.timestamp.and_then(|t| t.to_ns()), log_time_ns);
     let q = m.orientation_estimate();
-    imu_sample(
+    if let (Some(dv), Some(dth), Some(dt)) = (&m.delta_v, &m.delta_theta, m.interval_s) {
+        return increment_sample(time, m, dv, dth, dt, q.as_ref());
+    }
+    let (Some(f), Some(w)) = (&m.linear_acceleration, &m.angular_velocity) else {
+        return Err(Rejection::NoMeasurement);
+    };
+    imu_sample(time, &m.frame_id, m.axes, f, w, q.as_ref())
+}
+
+fn increment_sample(
+    end: SampleTime,
+    m: &JsonImu,
+    dv: &ros::Vector3,
+    dth: &ros::Vector3,
+    interval_s: f64,
+    q: Option<&ros::Quaternion>,
+) -> Result<ImuSample, Rejection> {
+    finite_vec(dv, "delta_v")?;
+    finite_vec(dth, "delta_theta")?;
+    if !(interval_s.is_finite() && interval_s > 0.0 && interval_s < 10.0) {
+        return Err(Rejection::NoMeasurement);
+    }
+    let half_ns = (interval_s * 0.5e9).round() as u64;
+    let time = SampleTime {
+        time_ns: end.time_ns.saturating_sub(half_ns),
+        ..end
+    };
+    let (delta_v, delta_theta) = (body_vector(dv, m.axes), body_vector(dth, m.axes));
+    Ok(ImuSample {
         time,
-        &m.frame_id,
-        m.axes,
-        &m.linear_acceleration,
-        &m.angular_velocity,
-        q.as_ref(),
-    )
+        frame_id: m.frame_id.clone(),
+        sensor_axes: m.axes,
+        specific_force_mps2: delta_v * (1.0 / interval_s),
+        angular_rate_radps: delta_theta * (1.0 / interval_s),
+        attitude: q.and_then(|q| attitude_for_axes(q, m.axes).ok()),
+        increment: Some(Increment {
+            delta_v,
+            delta_theta,
+            interval_s,
+        }),
+    })
 }
 
 /// `sensor_msgs/msg/NavSatFix` → position; NO_FIX samples are rejected.

@@ -417,6 +417,7 @@ impl<'a> Engine<'a> {
                     rate: imu.angular_rate_radps,
                     c_bn: &c_bn,
                     state: &state,
+                    increment: imu.increment,
                 },
                 &self.opts.ellipsoid,
             ),

@@ -17,11 +17,12 @@ use accalign_core::motion::{NavState, earth_rate_ned, transport_rate_ned};
 use accalign_core::transfer::{
     AccelRows, AttitudeMatcher, AttitudeStep, Feedback, JOINT_STATES, JointState, LagCorrelator,
     LagPeak, MatchOutcome, TransferAccumulator, TransferSelection, TransferSolution,
-    lever_arm_matrix, rate_increment, vector_from_rotation,
+    coning_increment, lever_arm_matrix, rate_increment, rotation_from_vector, vector_from_rotation,
 };
 use nalgebra::Vector3;
 
 use super::nav::TimeNs;
+use crate::msg::sample::Increment;
 
 /// Samples on either side of the centre of the angular-acceleration fit (lever-arm terms).
 const HALF_SPAN: usize = 30;
@@ -68,6 +69,17 @@ struct Held {
 struct Previous {
     t_s: f64,
     rate: Vector<Body>,
+    c_bn: Rotation<Body, Ned>,
+    omega_in: Vector<Ned>,
+    /// Angle increment (rad) and interval (s) of an integrating IMU.
+    increment: Option<(Vector<Body>, f64)>,
+}
+
+/// The rotation halfway between `a` and `b` (on the geodesic).
+fn halfway(a: &Rotation<Body, Ned>, b: &Rotation<Body, Ned>) -> Rotation<Body, Ned> {
+    let (a, b) = (a.matrix(), b.matrix());
+    let half = vector_from_rotation(&(a.transpose() * b)) * 0.5;
+    Rotation::from_matrix_unchecked(a * rotation_from_vector(&half))
 }
 
 /// The estimator with gyros over one replay.
@@ -83,6 +95,8 @@ pub struct Transfer {
     running: Option<TransferSolution>,
     held: VecDeque<Held>,
     previous: Option<Previous>,
+    /// The angle increment of the last step, for the coning correction.
+    last_increment: Option<Vector<Body>>,
     started: bool,
     t0_ns: Option<TimeNs>,
     /// Windows dropped because the reference and the gyro disagreed, and the largest angle.
@@ -103,6 +117,8 @@ pub struct TransferSample<'a> {
     pub c_bn: &'a Rotation<Body, Ned>,
     /// The navigation state (for Earth and transport rate).
     pub state: &'a NavState,
+    /// The increments of an integrating IMU (the sample's time is mid-interval).
+    pub increment: Option<Increment>,
 }
 
 /// The final estimate with gyros, in the solver's units and body FRD.
@@ -138,6 +154,7 @@ impl Transfer {
             running: None,
             held: VecDeque::with_capacity(2 * HALF_SPAN + 1),
             previous: None,
+            last_increment: None,
             started: false,
             t0_ns: None,
             mismatches: (0, 0.0),
@@ -170,18 +187,40 @@ impl Transfer {
     }
 
     fn push_attitude(&mut self, s: &TransferSample<'_>, t_s: f64, ell: &Ellipsoid) {
-        let previous = self.previous.replace(Previous { t_s, rate: s.rate });
+        let now = Previous {
+            t_s,
+            rate: s.rate,
+            c_bn: *s.c_bn,
+            omega_in: earth_rate_ned(ell, s.state.lat_rad) + transport_rate_ned(ell, s.state),
+            increment: s.increment.map(|i| (i.delta_theta, i.interval_s)),
+        };
+        let previous = self.previous.replace(now);
         let dt = previous.map_or(0.0, |p| t_s - p.t_s);
         let Some(p) = previous.filter(|_| dt > 0.0 && dt <= MAX_STEP_S) else {
             self.matcher.restart();
+            self.last_increment = None;
             return;
         };
-        let step = AttitudeStep {
-            dt_s: dt,
-            increment_rad: rate_increment(&p.rate, &s.rate, dt),
-            rate_radps: s.rate,
-            omega_in_radps: earth_rate_ned(ell, s.state.lat_rad) + transport_rate_ned(ell, s.state),
-            reference: *s.c_bn,
+        let step = match p.increment {
+            // An increment's sample sits mid-interval: its step ends halfway to the next one,
+            // and the angle increments get the two-sample coning correction.
+            Some((delta_theta, interval_s)) => AttitudeStep {
+                dt_s: interval_s,
+                increment_rad: match self.last_increment.replace(delta_theta) {
+                    Some(before) => coning_increment(&before, &delta_theta),
+                    None => delta_theta,
+                },
+                rate_radps: p.rate,
+                omega_in_radps: p.omega_in,
+                reference: halfway(&p.c_bn, &now.c_bn),
+            },
+            None => AttitudeStep {
+                dt_s: dt,
+                increment_rad: rate_increment(&p.rate, &now.rate, dt),
+                rate_radps: now.rate,
+                omega_in_radps: now.omega_in,
+                reference: now.c_bn,
+            },
         };
         match self.matcher.push(&step, &self.feedback()) {
             MatchOutcome::Started | MatchOutcome::Integrating => {}

@@ -305,6 +305,7 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
     let period_ns = 1e9 / rates.imu_hz;
     let offset_ns = (scenario.installation.time_offset_s * 1e9).round() as i64;
     let (mut first, mut last, mut bias) = (None, None, scenario.accelerometer.errors.bias_mps2);
+    let mut previous: Option<TruthSample> = None;
     for k in 0..n {
         if k.is_multiple_of(INTERRUPT_POLL) {
             crate::interrupt::check()?;
@@ -312,9 +313,23 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
         let truth = prop.sample(k).map_err(|e| Error::data(e.to_string()))?;
         // Stamps on the exact grid k / imu_hz, rounded to the nanosecond.
         let t_ns = scenario.start_time_ns + (k as f64 * period_ns).round() as u64;
-        let reading = imu.measure(&truth);
-        log.imu(late_ns(t_ns, offset_ns), &reading)?;
-        observer.imu(t_ns, &truth, &reading);
+        // An integrating IMU records the interval ending at each sample (none at the first).
+        let reading = match (&format, &previous) {
+            (Format::JsonIncrements, Some(start)) => {
+                let (lat, lon) = (truth.nav.lat_rad, truth.nav.lon_rad);
+                let mid = traj.truth(k, truth.t_s - 0.5 * dt_s, lat, lon);
+                Some(imu.measure_interval(start, &mid, &truth))
+            }
+            (Format::JsonIncrements, None) => None,
+            _ => Some(imu.measure(&truth)),
+        };
+        previous = Some(truth);
+        if let Some(reading) = &reading {
+            log.imu(late_ns(t_ns, offset_ns), reading)?;
+            observer.imu(t_ns, &truth, reading);
+            bias = reading.bias_mps2;
+            stats.push(&truth, reading, dt_s);
+        }
         if k.is_multiple_of(u64::from(rates.attitude_every)) && format == Format::Ros2 {
             log.attitude(t_ns, &truth.c_bn)?;
             stats.attitude_messages += 1;
@@ -325,10 +340,8 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
             observer.gnss(t_ns, &fix);
             stats.gnss_epochs += 1;
         }
-        stats.push(&truth, &reading, dt_s);
         first.get_or_insert(truth);
         last = Some(truth);
-        bias = reading.bias_mps2;
         progress.update(k + 1);
     }
     let out = log.finish()?;

@@ -51,6 +51,9 @@ pub struct ImuReading {
     pub angular_rate_radps: Vector<Body>,
     /// The accelerometer bias in effect, `b0 + random walk` (m/s²).
     pub bias_mps2: Vector<Body>,
+    /// The interval the reading covers (s): its rates are means over it when the log records
+    /// increments, and the sample period otherwise.
+    pub interval_s: f64,
 }
 
 /// The IMU error model at a fixed sample rate.
@@ -61,6 +64,7 @@ pub struct ImuModel {
     lever_arm_m: Vector3<f64>,
     /// The Gauss–Markov gyro bias, its per-sample decay and driving σ, and its draws.
     gyro_drift: (Vector<Body>, f64, f64, ChaCha8Rng),
+    interval_s: f64,
     accel_sigma_mps2: f64,
     walk_sigma_mps2: f64,
     gyro_sigma_radps: f64,
@@ -99,6 +103,7 @@ impl ImuModel {
                 sigma * (1.0 - decay * decay).sqrt(),
                 drift_rng,
             ),
+            interval_s: 1.0 / imu_hz,
             accel_sigma_mps2: accel.noise_density_mps2_per_rthz * root,
             walk_sigma_mps2: accel.bias_random_walk_mps2_per_rts / root,
             gyro_sigma_radps: gyro.noise_density_rad_per_rts * root,
@@ -142,7 +147,39 @@ impl ImuModel {
                 + self.step_gyro_drift()
                 + gyro * self.gyro_sigma_radps,
             bias_mps2: bias,
+            interval_s: self.interval_s,
         }
+    }
+
+    /// The reading of an integrating IMU over one interval, from the truth at its start, middle
+    /// and end: [`Self::measure`] of the interval's mean specific force and rate (Simpson's
+    /// rule), whose white noise per sample is that of the increments divided by the interval
+    /// (density · √rate, as for rates). The rates of the result times the interval are the
+    /// increments.
+    pub fn measure_interval(
+        &mut self,
+        start: &TruthSample,
+        mid: &TruthSample,
+        end: &TruthSample,
+    ) -> ImuReading {
+        let simpson =
+            |a: Vector<Body>, b: Vector<Body>, c: Vector<Body>| (a + b * 4.0 + c) * (1.0 / 6.0);
+        let mean = TruthSample {
+            specific_force_mps2: simpson(
+                start.specific_force_mps2,
+                mid.specific_force_mps2,
+                end.specific_force_mps2,
+            ),
+            angular_rate_radps: simpson(
+                start.angular_rate_radps,
+                mid.angular_rate_radps,
+                end.angular_rate_radps,
+            ),
+            angular_acceleration_radps2: (end.angular_rate_radps - start.angular_rate_radps)
+                * (1.0 / self.interval_s),
+            ..*end
+        };
+        self.measure(&mean)
     }
 
     /// The Gauss–Markov gyro bias of this sample; it then steps once.

@@ -331,8 +331,9 @@ impl Trajectory {
         (rate(t_s + H_S) - rate(t_s - H_S)) * (0.5 / H_S)
     }
 
-    /// The truth at time `t_s` and position `(lat, lon)` (rad).
-    fn truth(&self, index: u64, t_s: f64, lat: f64, lon: f64) -> TruthSample {
+    /// The truth at time `t_s` and position `(lat, lon)` (rad), `index` the grid sample it
+    /// belongs to (for the middle of an interval, the sample ending it).
+    pub fn truth(&self, index: u64, t_s: f64, lat: f64, lon: f64) -> TruthSample {
         let k = self.kinematics(t_s);
         let nav = Self::nav_state(&k, lat, lon);
         let (c_bn, angular_rate_radps, vehicle_euler_rad) = self.attitude(&k, &nav);

@@ -418,7 +418,9 @@ pub fn report(inputs: ReportInputs<'_>, stats: TrajectoryStats) -> TruthReport {
             writer::VELOCITY_TOPIC,
             writer::ATTITUDE_TOPIC,
         ),
-        Format::Json => (writer::NAV_TOPIC, writer::NAV_TOPIC, writer::NAV_TOPIC),
+        Format::Json | Format::JsonIncrements => {
+            (writer::NAV_TOPIC, writer::NAV_TOPIC, writer::NAV_TOPIC)
+        }
     };
     let rates = &s.rates;
     TruthReport {

@@ -62,9 +62,20 @@ pub enum Format {
     Ros2,
     /// The project's JSON schemas `accalign.Imu` and `accalign.NavState`.
     Json,
+    /// The same with `accalign.Imu` carrying velocity and angle increments (`delta_v`,
+    /// `delta_theta`, `interval_s`) instead of rates, as an integrating IMU records them.
+    JsonIncrements,
 }
 
-accalign_core::named!(Format, "log format", [(Ros2, "ros2"), (Json, "json")]);
+accalign_core::named!(
+    Format,
+    "log format",
+    [
+        (Ros2, "ros2"),
+        (Json, "json"),
+        (JsonIncrements, "json-increments")
+    ]
+);
 
 /// What the log's metadata record and attachment say about its origin.
 #[derive(Clone, Debug)]
@@ -147,7 +158,7 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
         write_provenance(&mut mcap, format, info)?;
         let ch = match format {
             Format::Ros2 => ros_channels(&mut mcap)?,
-            Format::Json => json_channels(&mut mcap)?,
+            Format::Json | Format::JsonIncrements => json_channels(&mut mcap)?,
         };
         let (sa, sg) = (info.accel_sigma_mps2.powi(2), info.gyro_sigma_radps.powi(2));
         let mut orientation_covariance = [0.0; 9];
@@ -214,8 +225,16 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
             }
             Format::Json => {
                 self.json_imu.timestamp = Some(JsonTime::from_ns(t_ns));
-                self.json_imu.linear_acceleration = f;
-                self.json_imu.angular_velocity = w;
+                self.json_imu.linear_acceleration = Some(f);
+                self.json_imu.angular_velocity = Some(w);
+                self.json_imu.encode()
+            }
+            Format::JsonIncrements => {
+                let dt = r.interval_s;
+                self.json_imu.timestamp = Some(JsonTime::from_ns(t_ns));
+                self.json_imu.delta_v = Some(ros_vector(&(r.specific_force_mps2 * dt).to_flu()));
+                self.json_imu.delta_theta = Some(ros_vector(&(r.angular_rate_radps * dt).to_flu()));
+                self.json_imu.interval_s = Some(dt);
                 self.json_imu.encode()
             }
         }
@@ -226,7 +245,7 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
     /// The reference attitude (body FLU in ENU) at `t_ns`; nothing in the `json` format, whose
     /// attitude rides in the NavState messages.
     pub fn attitude(&mut self, t_ns: u64, c_bn: &Rotation<Body, Ned>) -> Result<()> {
-        if self.format == Format::Json {
+        if self.format != Format::Ros2 {
             return Ok(());
         }
         let msg = QuaternionStamped {
@@ -245,7 +264,7 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
     pub fn gnss(&mut self, t_ns: u64, g: &GnssReading, truth: &TruthSample) -> Result<()> {
         match self.format {
             Format::Ros2 => self.ros_gnss(t_ns, g),
-            Format::Json => self.json_nav(t_ns, g, truth),
+            Format::Json | Format::JsonIncrements => self.json_nav(t_ns, g, truth),
         }
     }
 
