@@ -279,9 +279,9 @@ fn json_seeds() -> Vec<Vec<u8>> {
     };
     [
         imu.encode(),
-        increments.encode(),
         nav.encode(),
         fix.encode(),
+        increments.encode(),
     ]
     .into_iter()
     .map(|m| m.unwrap_or_default())

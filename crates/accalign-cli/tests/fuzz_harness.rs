@@ -92,6 +92,9 @@ fn seeds_are_valid_inputs() {
     for (kind, seed) in json_kinds.zip(&json) {
         decode_message(kind, seed).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
     }
+    // The last JSON seed is an accalign.Imu with increments instead of rates.
+    let increments = json.last().unwrap();
+    decode_message(MessageKind::JsonImu, increments).unwrap_or_else(|e| panic!("increments: {e}"));
     assert_eq!(
         accalign_cli::fuzzing::psins(&Target::Psins.seeds()[0]),
         Ok(3)
