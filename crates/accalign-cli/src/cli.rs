@@ -54,6 +54,10 @@ pub enum Command {
     /// Error budgets: triad direction error, motion-term allowed errors, horizontal-force tilt.
     #[command(long_about = crate::commands::budget::BUDGET_ABOUT)]
     Budget(crate::commands::budget::BudgetArgs),
+    /// Convert another toolbox's files into an MCAP log the replay reads (PSINS increments
+    /// with a PSINS avp reference).
+    #[command(long_about = crate::commands::convert::CONVERT_ABOUT)]
+    Convert(crate::commands::convert::ConvertArgs),
 }
 
 const INSPECT_ABOUT: &str = "\

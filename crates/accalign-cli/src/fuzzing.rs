@@ -22,7 +22,7 @@ use crate::msg::ros::{
     Time, TwistStamped, Vector3,
 };
 use crate::readers::csv::{CsvOptions, CsvReader};
-use crate::readers::psins::PsinsReader;
+use crate::readers::psins::{AngleUnit, AvpReader, PsinsReader};
 use crate::replay::summary::Summary;
 use crate::replay::{Discard, ReplayOptions, replay};
 use crate::simulate::Source;
@@ -35,7 +35,7 @@ pub enum Target {
     Cdr,
     /// Every JSON decoder ([`json_messages`]).
     Json,
-    /// The PSINS reader ([`psins`]).
+    /// The PSINS readers, increments and avp ([`psins`], [`psins_avp`]).
     Psins,
     /// The CSV reader ([`csv`]).
     Csv,
@@ -70,7 +70,10 @@ impl Target {
                 json_messages(data);
                 Ok(())
             }
-            Target::Psins => psins(data).map(drop),
+            Target::Psins => {
+                let avp = psins_avp(data);
+                psins(data).and(avp).map(drop)
+            }
             Target::Csv => csv(data).map(drop),
             Target::Replay => replay_bytes(data).map(drop),
             Target::Calibration => calibration_file(data).map(drop),
@@ -83,7 +86,10 @@ impl Target {
         match self {
             Target::Cdr => cdr_seeds(),
             Target::Json => json_seeds(),
-            Target::Psins => vec![PSINS_SEED.as_bytes().to_vec()],
+            Target::Psins => vec![
+                PSINS_SEED.as_bytes().to_vec(),
+                PSINS_AVP_SEED.as_bytes().to_vec(),
+            ],
             Target::Csv => vec![CSV_SEED.as_bytes().to_vec()],
             Target::Replay => vec![mcap_seed(true), mcap_seed(false)],
             Target::Calibration => vec![CALIBRATION_SEED.as_bytes().to_vec()],
@@ -127,6 +133,13 @@ fn text(data: &[u8]) -> Box<Cursor<Vec<u8>>> {
 /// Reads `data` as a PSINS file; returns the records read before the end or the first error.
 pub fn psins(data: &[u8]) -> Result<usize> {
     let reader = PsinsReader::from_reader(Path::new("fuzz.imu"), text(data))?;
+    count_records(reader)
+}
+
+/// Reads `data` as a PSINS avp file (degrees); returns the records read before the end or the
+/// first error.
+pub fn psins_avp(data: &[u8]) -> Result<usize> {
+    let reader = AvpReader::from_reader(Path::new("fuzz.avp"), text(data), AngleUnit::Deg);
     count_records(reader)
 }
 
@@ -290,6 +303,10 @@ fn json_seeds() -> Vec<Vec<u8>> {
 
 const PSINS_SEED: &str = "% seed\n0 0 -90.6 0 0 0\n34.246048 108.909664 380 0 10 9.780327\n\
 0.1 0.1 0.1 125 125 125\n1 2 3 0 0 80\n0 0 0 8 -8 80\n-1 0 2 0 1 79\n";
+
+const PSINS_AVP_SEED: &str = "% pitch roll yaw vE vN vU lat lon h t\n\
+1.5 -2 90.5 1 12 -0.1 50.45 30.52 180 0.01\n1.4 -2.1 90.4 1.1 12 -0.1 50.450001 30.520002 180 0.02\n\
+1.3 -2.2 90.3 1.2 12.1 0 50.450002 30.520004 180.1 0.03\n";
 
 const CSV_SEED: &str = "# seed\nt,ax,ay,az,gx,gy,gz\n0,0.01,0,-9.81,0,0,1e-5\n\
 0.01,0.02,0,-9.80,0,0,1e-5\n0.02,0,0.01,-9.81,1e-5,0,0\n";

@@ -63,5 +63,6 @@ pub fn run(cli: cli::Cli) -> Result<()> {
         cli::Command::Calibrate(args) => commands::calibrate::run(&ctx, &args),
         cli::Command::Apply(args) => commands::apply::run(&ctx, &args),
         cli::Command::Budget(args) => commands::budget::run(&ctx, &args),
+        cli::Command::Convert(args) => commands::convert::run(&ctx, &args),
     }
 }

@@ -99,6 +99,10 @@ fn seeds_are_valid_inputs() {
         accalign_cli::fuzzing::psins(&Target::Psins.seeds()[0]),
         Ok(3)
     );
+    assert_eq!(
+        accalign_cli::fuzzing::psins_avp(&Target::Psins.seeds()[1]),
+        Ok(3)
+    );
     assert_eq!(accalign_cli::fuzzing::csv(&Target::Csv.seeds()[0]), Ok(3));
     accalign_cli::fuzzing::calibration_file(&Target::Calibration.seeds()[0])
         .unwrap_or_else(|e| panic!("{e}"));

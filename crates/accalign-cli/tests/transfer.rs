@@ -371,3 +371,234 @@ fn increments_and_rates_of_the_same_motion_give_the_same_estimate() {
         rates["time_offset_s"].as_f64().unwrap() - increments["time_offset_s"].as_f64().unwrap();
     assert!(dt.abs() < 1e-5, "time offsets differ by {dt} s");
 }
+
+/// Collects what the simulator wrote: the IMU readings at their stamps and the truth.
+#[derive(Default)]
+struct Recorder {
+    imu: Vec<(u64, accalign_cli::simulate::sensor::ImuReading)>,
+    truth: Vec<(u64, accalign_cli::simulate::trajectory::TruthSample)>,
+}
+
+impl simulate::Observer for Recorder {
+    fn imu(
+        &mut self,
+        t_ns: u64,
+        truth: &accalign_cli::simulate::trajectory::TruthSample,
+        reading: &accalign_cli::simulate::sensor::ImuReading,
+    ) {
+        self.imu.push((t_ns, *reading));
+        self.truth.push((t_ns, *truth));
+    }
+}
+
+const ARCSEC: f64 = std::f64::consts::PI / 648_000.0;
+const PSINS_G: f64 = 9.780327;
+const GYRO_ARCSEC_PER_COUNT: f64 = 1e-4;
+const ACCEL_UG_S_PER_COUNT: f64 = 1e-3;
+
+/// Integer counts of running sums, the rounding carried over so that it never accumulates.
+struct Quantizer {
+    sum: [f64; 6],
+    counted: [i64; 6],
+}
+
+impl Quantizer {
+    fn counts(&mut self, increments: [f64; 6]) -> [i64; 6] {
+        core::array::from_fn(|i| {
+            self.sum[i] += increments[i];
+            let total = self.sum[i].round() as i64;
+            let n = total - self.counted[i];
+            self.counted[i] = total;
+            n
+        })
+    }
+}
+
+/// FLU components as FRD.
+fn frd(v: [f64; 3]) -> [f64; 3] {
+    [v[0], -v[1], -v[2]]
+}
+
+/// FRD components as PSINS's right-forward-up.
+fn rfu(v: [f64; 3]) -> [f64; 3] {
+    [v[1], v[0], -v[2]]
+}
+
+/// Writes the recorded IMU as a PSINS increment file and the truth, every `every`-th sample, as
+/// a PSINS avp file (degrees), both on a clock that starts at `start_ns`; the IMU stamps are
+/// `offset_s` late, as in the simulated log.
+fn write_psins(
+    rec: &Recorder,
+    start_ns: u64,
+    offset_s: f64,
+    every: usize,
+    dir: &Path,
+) -> [PathBuf; 2] {
+    use std::fmt::Write as _;
+    let seconds = |t_ns: u64| (t_ns - start_ns) as f64 * 1e-9;
+    let dt = rec.imu[0].1.interval_s;
+    let (lat, lon, h) = {
+        let nav = &rec.truth[0].1.nav;
+        (nav.lat_rad.to_degrees(), nav.lon_rad.to_degrees(), nav.h_m)
+    };
+    let t0 = seconds(rec.imu[0].0) + offset_s - dt;
+    let mut imu = format!(
+        "% simulated vehicle_transfer\n0 0 0 0 0 0\n{lat:.9} {lon:.9} {h:.3} {t0:.9} {} {PSINS_G}\n{g} {g} {g} {a} {a} {a}\n",
+        dt * 1e3,
+        g = GYRO_ARCSEC_PER_COUNT,
+        a = ACCEL_UG_S_PER_COUNT
+    );
+    let mut q = Quantizer {
+        sum: [0.0; 6],
+        counted: [0; 6],
+    };
+    for (_, r) in &rec.imu {
+        let (w, f) = (
+            rfu(r.angular_rate_radps.to_array()),
+            rfu(r.specific_force_mps2.to_array()),
+        );
+        let increments: [f64; 6] = core::array::from_fn(|i| {
+            if i < 3 {
+                w[i] * dt / (GYRO_ARCSEC_PER_COUNT * ARCSEC)
+            } else {
+                f[i - 3] * dt / (ACCEL_UG_S_PER_COUNT * 1e-6 * PSINS_G)
+            }
+        });
+        let c = q.counts(increments);
+        writeln!(imu, "{} {} {} {} {} {}", c[0], c[1], c[2], c[3], c[4], c[5]).unwrap();
+    }
+    let mut avp = String::from("% pitch roll yaw (deg) vE vN vU (m/s) lat lon (deg) h (m) t (s)\n");
+    for (t_ns, truth) in rec.truth.iter().step_by(every) {
+        // PSINS m2att of C_rfu^enu (navigation ENU, body right-forward-up).
+        let m = truth.c_bn.matrix();
+        let c = |r: usize, k: usize| {
+            let (row, col) = ([1, 0, 2][r], [1, 0, 2][k]);
+            let sign = if (r == 2) != (k == 2) { -1.0 } else { 1.0 };
+            sign * m[(row, col)]
+        };
+        let pitch = c(2, 1).asin();
+        let roll = (-c(2, 0)).atan2(c(2, 2));
+        let yaw = (-c(0, 1)).atan2(c(1, 1));
+        let v = truth.nav.v_ned_mps;
+        writeln!(
+            avp,
+            "{:.12} {:.12} {:.12} {:.9} {:.9} {:.9} {:.12} {:.12} {:.6} {:.9}",
+            pitch.to_degrees(),
+            roll.to_degrees(),
+            yaw.to_degrees(),
+            v.east(),
+            v.north(),
+            -v.down(),
+            truth.nav.lat_rad.to_degrees(),
+            truth.nav.lon_rad.to_degrees(),
+            truth.nav.h_m,
+            seconds(*t_ns)
+        )
+        .unwrap();
+    }
+    let paths = [dir.join("imu.txt"), dir.join("avp.txt")];
+    std::fs::write(&paths[0], imu).unwrap();
+    std::fs::write(&paths[1], avp).unwrap();
+    paths
+}
+
+/// `accalign convert psins IMU AVP -o LOG`.
+fn convert(imu: &Path, avp: &Path, log: &Path) -> std::process::Output {
+    common::accalign()
+        .args(["convert", "psins"])
+        .args([imu, avp])
+        .arg("-o")
+        .arg(log)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn psins_files_converted_to_a_log_give_the_transfer_estimate() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut source = Source::from_file(&scenario("vehicle_transfer.toml")).unwrap();
+    source.scenario.seed = 3;
+    let mut rec = Recorder::default();
+    let truth = simulate::run(&source, Format::JsonIncrements, None, false, &mut rec).unwrap();
+    let truth = serde_json::to_value(truth).unwrap();
+    let offset_s = truth["installation"]["time_offset_s"].as_f64().unwrap();
+    let [imu, avp] = write_psins(&rec, source.scenario.start_time_ns, offset_s, 4, dir.path());
+    let log = dir.path().join("converted.mcap");
+    let out = convert(&imu, &avp, &log);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let said = String::from_utf8_lossy(&out.stdout);
+    let expected = format!(
+        "{} IMU messages ({} ms increments)",
+        rec.imu.len(),
+        rec.imu[0].1.interval_s * 1e3
+    );
+    assert!(said.contains(&expected), "{said}");
+    let e = run(&log, |_| {})["estimate"].clone();
+    assert_eq!(e["method"], "specific_force+attitude");
+    let (mu, sigma) = (
+        f3(&e["misalignment_rad"]),
+        sigma3(&e["misalignment_sigma_rad"]),
+    );
+    // The truth is in the simulated log's FLU axes, the converted log's are FRD.
+    let mu_true = frd(f3(&truth["accelerometer"]["misalignment_rad"]));
+    for i in 0..3 {
+        let err = mu[i] - mu_true[i];
+        assert!(
+            err.abs().to_degrees() < 0.005 && err.abs() < 3.0 * sigma[i],
+            "μ[{i}]: error {:.5}° (σ {:.5}°)",
+            err.to_degrees(),
+            sigma[i].to_degrees()
+        );
+    }
+    let tau = e["time_offset_s"].as_f64().unwrap();
+    assert!((tau - offset_s).abs() < 1e-3, "τ {tau} vs {offset_s}");
+    let (bg, bg_sigma) = (
+        f3(&e["gyro_bias_radps"]),
+        sigma3(&e["gyro_bias_sigma_radps"]),
+    );
+    let bg_true = frd(f3(&truth["gyroscope"]["bias_flu_radps"]));
+    for i in 0..3 {
+        assert!(
+            (bg[i] - bg_true[i]).abs() < 3.0 * bg_sigma[i],
+            "b_g[{i}] {} vs {}",
+            bg[i],
+            bg_true[i]
+        );
+    }
+}
+
+#[test]
+fn convert_refuses_bad_psins_files_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let imu = dir.path().join("imu.txt");
+    let avp = dir.path().join("avp.txt");
+    std::fs::write(
+        &imu,
+        "0 0 0 0 0 0\n34 108 380 0 10 9.780327\n1 1 1 1 1 1\n0 0 0 0 0 80\n",
+    )
+    .unwrap();
+    let cases = [
+        (
+            "0 0 0 0 0 0 34 108 380 0.01\n0 0 0 0 0 0 34 108 380 0.005\n",
+            65,
+            "does not increase",
+        ),
+        ("0 0 0 0 0 0 34 108\n", 65, "expected 10 numbers"),
+        ("% nothing\n", 65, "no samples"),
+    ];
+    let log = dir.path().join("out.mcap");
+    for (text, code, what) in cases {
+        std::fs::write(&avp, text).unwrap();
+        let out = convert(&imu, &avp, &log);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{text:?}: {err}");
+        assert!(err.contains(what) && err.lines().count() == 1, "{err}");
+        assert!(!log.exists(), "an output was left after {text:?}");
+    }
+    let missing = convert(&imu, &dir.path().join("absent.txt"), &log);
+    assert_eq!(missing.status.code(), Some(66));
+}

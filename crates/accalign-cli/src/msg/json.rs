@@ -2,6 +2,7 @@
 //! `foxglove.LocationFix` (JSON Schemas in [`crate::schemas`]). Stamps are `{sec, nsec}`
 //! objects; a missing or zero stamp means "use the MCAP log time". Unknown fields are ignored.
 
+use accalign_core::frames::{Ned, Vector};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -125,6 +126,17 @@ pub struct Ned3 {
     pub east: f64,
     /// Down component.
     pub down: f64,
+}
+
+impl Ned3 {
+    /// The components of a NED vector.
+    pub fn from_core(v: &Vector<Ned>) -> Self {
+        Self {
+            north: v.north(),
+            east: v.east(),
+            down: v.down(),
+        }
+    }
 }
 
 /// `accalign.NavState`: a navigation solution (frames NED and body FRD).

@@ -1,6 +1,7 @@
-//! Readers of IMU text formats other than MCAP, for `accalign calibrate`: the PSINS quantized
-//! increment format ([`psins`]) and plain CSV ([`csv`]). Both yield [`ImuRecord`]s in the core's
-//! body FRD axes (m/s², rad/s), converted from the file's own [`SensorAxes`].
+//! Readers of IMU text formats other than MCAP, for `accalign calibrate` and
+//! `accalign convert`: the PSINS quantized increment format and its `avp` reference files
+//! ([`psins`]) and plain CSV ([`csv`]). The IMU readers yield [`ImuRecord`]s in the core's body
+//! FRD axes (m/s², rad/s), converted from the file's own [`SensorAxes`].
 
 pub mod csv;
 pub mod psins;

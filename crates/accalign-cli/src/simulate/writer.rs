@@ -302,19 +302,14 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
     }
 
     fn json_nav(&mut self, t_ns: u64, g: &GnssReading, truth: &TruthSample) -> Result<()> {
-        let ned = |v: &Vector<Ned>| Ned3 {
-            north: v.north(),
-            east: v.east(),
-            down: v.down(),
-        };
         let msg = JsonNavState {
             timestamp: Some(JsonTime::from_ns(t_ns)),
             frame_id: IMU_FRAME_ID.to_owned(),
             latitude: g.lat_rad.to_degrees(),
             longitude: g.lon_rad.to_degrees(),
             height: g.h_m,
-            velocity_ned: Some(ned(&g.v_ned_mps)),
-            acceleration_ned: Some(ned(&truth.nav.a_ned_mps2)),
+            velocity_ned: Some(Ned3::from_core(&g.v_ned_mps)),
+            acceleration_ned: Some(Ned3::from_core(&truth.nav.a_ned_mps2)),
             attitude: Some(quaternion(truth.c_bn.quaternion_wxyz())),
         };
         let data = msg.encode().map_err(encode_error)?;
