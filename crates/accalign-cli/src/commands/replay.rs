@@ -12,6 +12,7 @@ use crate::cli::{Format, InputArgs, named, parse_position, parse_positive_second
 use crate::error::{Error, Result, write_stdout};
 use crate::msg::sample::GeoPosition;
 use crate::output::AtomicOutput;
+use crate::replay::output::{OutputChannel, OutputCompression, OutputOptions, RecordEncoding};
 use crate::replay::summary::Summary;
 use crate::replay::{
     NavOptions, Platform, ReplayOptions, default_output, mounting_from_degrees, run_to_temporary,
@@ -50,9 +51,16 @@ IMU 0.8 m behind and 0.3 m left of the INS, in the IMU message axes (FLU):
 
     accalign replay drive.mcap --lever-arm=-0.8,0.3,0 --max-time-offset 0.2
 
-The output (zstd MCAP) holds /accalign/{imu_compensated, motion_accel, d_terms, vertical, \
-alignment} and the input channels (unless --no-copy-input). It is written to a temporary file \
-beside the target and renamed on success; the input is never modified.";
+The output MCAP holds /accalign/{imu_compensated, motion_accel, d_terms, vertical, alignment} \
+(choose with --outputs) and the input channels (unless --no-copy-input). Every channel is CDR \
+with its ros2msg schema embedded (sensor_msgs, geometry_msgs and the project's accalign_msgs, \
+shipped as a ROS 2 package in accalign_msgs/), so Foxglove, Lichtblick, PlotJuggler and the \
+ROS 2 tools open it as it is; --output-encoding json writes the three record channels as JSON \
+with their JSON Schemas instead, for scripts. Chunks are zstd (level 1) by default, lz4 or \
+uncompressed with --compression. The file is written to a temporary file beside the target and \
+renamed on success; the input is never modified. Example, only the D terms, as JSON:
+
+    accalign replay flight.mcap --outputs d_terms --output-encoding json --no-copy-input";
 
 fn gravity_help(m: GravityModel) -> &'static str {
     match m {
@@ -68,6 +76,31 @@ fn d_model_help(m: DModel) -> &'static str {
         DModel::Harlan => "Harlan (1968) eq. 17 vertical term, exact horizontal terms",
         DModel::PaperSpherical => "The paper's spherical radius r0 + h",
         DModel::PaperGeocentric => "The paper's geocentric formulas",
+    }
+}
+
+fn output_channel_help(c: OutputChannel) -> &'static str {
+    match c {
+        OutputChannel::Imu => "/accalign/imu_compensated: f_comp as sensor_msgs/msg/Imu",
+        OutputChannel::Motion => "/accalign/motion_accel: a_rel^b as Vector3Stamped",
+        OutputChannel::DTerms => "/accalign/d_terms: D1, D2, D, Eötvös, normal gravity",
+        OutputChannel::Vertical => "/accalign/vertical: apparent vertical and Γ",
+        OutputChannel::Alignment => "/accalign/alignment: the running estimate",
+    }
+}
+
+fn encoding_help(e: RecordEncoding) -> &'static str {
+    match e {
+        RecordEncoding::Cdr => "CDR, schemas accalign_msgs/msg/* (every viewer, ROS 2 tools)",
+        RecordEncoding::Json => "JSON, schemas accalign.* (scripts)",
+    }
+}
+
+fn compression_help(c: OutputCompression) -> &'static str {
+    match c {
+        OutputCompression::Zstd => "zstd level 1",
+        OutputCompression::Lz4 => "LZ4 (larger, faster)",
+        OutputCompression::None => "uncompressed chunks",
     }
 }
 
@@ -92,6 +125,22 @@ pub struct ReplayArgs {
     /// Do not copy the input channels into the output.
     #[arg(long)]
     pub no_copy_input: bool,
+    /// The output channels to write, comma-separated: imu (/accalign/imu_compensated), motion
+    /// (/accalign/motion_accel), d_terms, vertical, alignment.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        default_value = "imu,motion,d_terms,vertical,alignment",
+        value_parser = named(output_channel_help)
+    )]
+    pub outputs: Vec<OutputChannel>,
+    /// Encoding of /accalign/d_terms, vertical and alignment.
+    #[arg(long, default_value = "cdr", value_parser = named(encoding_help))]
+    pub output_encoding: RecordEncoding,
+    /// Compression of the output's chunks.
+    #[arg(long, default_value = "zstd", value_parser = named(compression_help))]
+    pub compression: OutputCompression,
     /// Also write the summary as JSON to this file.
     #[arg(long, value_name = "FILE.json")]
     pub summary: Option<PathBuf>,
@@ -225,6 +274,11 @@ impl ReplayArgs {
         o.max_time_offset_s = self.max_time_offset;
         o.lever_arm_m = self.lever_arm.unwrap_or_default();
         o.estimate_lever_arm = self.estimate_lever_arm;
+        o.output = OutputOptions {
+            channels: self.outputs.clone(),
+            encoding: self.output_encoding,
+            compression: self.compression,
+        };
         Ok(o)
     }
 

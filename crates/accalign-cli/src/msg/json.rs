@@ -68,6 +68,16 @@ pub enum Axes {
     Frd,
 }
 
+impl Axes {
+    /// `"FLU"` or `"FRD"`, as serialised.
+    pub fn name(self) -> &'static str {
+        match self {
+            Axes::Flu => "FLU",
+            Axes::Frd => "FRD",
+        }
+    }
+}
+
 /// `accalign.Imu`: field names of `sensor_msgs/msg/Imu`, stamp as `{sec, nsec}`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct JsonImu {

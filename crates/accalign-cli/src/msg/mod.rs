@@ -4,6 +4,7 @@
 //! | --- | --- |
 //! | [`cdr`] | the ROS 2 CDR encapsulation (`00 01` LE / `00 00` BE) and the generic serde codec |
 //! | [`ros`] | ROS 2 message structs (`sensor_msgs/msg/Imu`, `NavSatFix`, `TwistStamped`, `QuaternionStamped`, `PoseStamped`, `Vector3Stamped`, `nav_msgs/msg/Odometry`) with [`ros::RosMessage`] |
+//! | [`accalign`] | the project's messages `accalign_msgs/msg/{DTerms, Vertical, Alignment}` (the replay's output) |
 //! | [`ros2msg`] | `ros2msg` schema texts of those types, for MCAP schema records |
 //! | [`json`] | `accalign.Imu`, `accalign.NavState`, `foxglove.LocationFix` with [`json::JsonMessage`] |
 //! | [`sample`] | frame-typed samples in the core's NED/FRD: the ROS ENU/FLU boundary |
@@ -13,6 +14,7 @@
 //! Decoding a message: `Imu::decode(&bytes)?` (trait [`ros::RosMessage`]); encoding one:
 //! `imu.encode()?` (little-endian plain CDR with its 4-byte header).
 
+pub mod accalign;
 pub mod cdr;
 pub mod json;
 pub mod kind;

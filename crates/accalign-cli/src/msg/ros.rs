@@ -310,14 +310,16 @@ pub struct Odometry {
     pub twist: TwistWithCovariance,
 }
 
+/// Implements [`RosMessage`] for a message struct: its schema name and `ros2msg` text.
 macro_rules! ros_message {
     ($ty:ty, $name:literal, $text:expr) => {
-        impl RosMessage for $ty {
+        impl $crate::msg::ros::RosMessage for $ty {
             const TYPE_NAME: &'static str = $name;
             const SCHEMA_TEXT: &'static str = $text;
         }
     };
 }
+pub(crate) use ros_message;
 
 ros_message!(Imu, "sensor_msgs/msg/Imu", ros2msg::IMU);
 ros_message!(NavSatFix, "sensor_msgs/msg/NavSatFix", ros2msg::NAV_SAT_FIX);

@@ -1,7 +1,8 @@
 //! `ros2msg` schema texts of the ROS 2 message types the tool writes (and reads), in the form
 //! rosbag2 stores them in an MCAP schema record (conventions §8): the top-level `.msg` text, then
 //! for each dependency, depth-first and once, an empty line, a line of 80 `=`, a line
-//! `MSG: pkg/Type` and that type's `.msg` text. Comments are stripped; constants are kept.
+//! `MSG: pkg/Type` and that type's `.msg` text. Comments are stripped from the standard types
+//! (constants are kept); the project's own `accalign_msgs` files are embedded verbatim.
 
 macro_rules! dep {
     ($name:literal, $body:expr) => {
@@ -159,4 +160,23 @@ pub const ODOMETRY: &str = concat!(
     ),
     dep!("geometry_msgs/Twist", twist_msg!()),
     dep!("geometry_msgs/Vector3", vector3_msg!())
+);
+
+/// `accalign_msgs/msg/DTerms`: the package's `.msg` file as it is, then its dependencies.
+pub const D_TERMS: &str = concat!(
+    include_str!("../../../../accalign_msgs/msg/DTerms.msg"),
+    header_deps!(),
+    dep!("geometry_msgs/Vector3", vector3_msg!())
+);
+
+/// `accalign_msgs/msg/Vertical`.
+pub const VERTICAL: &str = concat!(
+    include_str!("../../../../accalign_msgs/msg/Vertical.msg"),
+    header_deps!()
+);
+
+/// `accalign_msgs/msg/Alignment`.
+pub const ALIGNMENT: &str = concat!(
+    include_str!("../../../../accalign_msgs/msg/Alignment.msg"),
+    header_deps!()
 );

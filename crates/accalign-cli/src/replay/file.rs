@@ -48,7 +48,7 @@ pub fn run_to_temporary(
     refuse_input(target, &opts.input)?;
     let out = AtomicOutput::create(target, force)?;
     let mut sink = Tee {
-        mcap: McapSink::new(out.writer()?)?,
+        mcap: McapSink::new(out.writer()?, &opts.output)?,
         also,
     };
     let result = replay(opts, &mut sink);

@@ -129,6 +129,8 @@ pub struct ReplayOptions {
     pub lever_arm_m: [f64; 3],
     /// Estimate the lever arm (else it is held at `lever_arm_m`).
     pub estimate_lever_arm: bool,
+    /// The output file's channels, record encoding and compression (when one is written).
+    pub output: output::OutputOptions,
 }
 
 impl ReplayOptions {
@@ -159,6 +161,7 @@ impl ReplayOptions {
             max_time_offset_s: 0.5,
             lever_arm_m: [0.0; 3],
             estimate_lever_arm: false,
+            output: output::OutputOptions::default(),
         }
     }
 }

@@ -1,13 +1,14 @@
-//! The output MCAP of `accalign replay` (conventions §5): zstd chunks with summary and index,
-//! the compensated channels and, unless disabled, the input channels copied unchanged.
+//! The output MCAP of `accalign replay` (conventions §5): chunks (zstd, lz4 or none) with
+//! summary and index, the channels chosen by [`OutputOptions`] and, unless disabled, the input
+//! channels copied unchanged.
 //!
 //! | topic | schema | content |
 //! | --- | --- | --- |
 //! | [`IMU_COMPENSATED`] | `sensor_msgs/msg/Imu` (cdr) | `f_comp` in the input's body axes; angular velocity and orientation passed through |
 //! | [`MOTION_ACCEL`] | `geometry_msgs/msg/Vector3Stamped` (cdr) | `a_rel^b` in the input's body axes |
-//! | [`D_TERMS`] | `accalign.DTerms` (json) | D1, D2, D, Eötvös, normal gravity, navigation inputs |
-//! | [`VERTICAL`] | `accalign.Vertical` (json) | apparent-vertical angle, components, Γ |
-//! | [`ALIGNMENT`] | `accalign.Alignment` (json) | running estimate with 1-sigma and observability |
+//! | [`D_TERMS`] | `accalign_msgs/msg/DTerms` (cdr) or `accalign.DTerms` (json) | D1, D2, D, Eötvös, normal gravity, navigation inputs |
+//! | [`VERTICAL`] | `accalign_msgs/msg/Vertical` (cdr) or `accalign.Vertical` (json) | apparent-vertical angle, components, Γ |
+//! | [`ALIGNMENT`] | `accalign_msgs/msg/Alignment` (cdr) or `accalign.Alignment` (json) | running estimate with 1-sigma and observability |
 
 use std::io::{Seek, Write};
 
@@ -20,13 +21,14 @@ use super::nav::TimeNs;
 use super::records::{AlignmentRecord, DTermsRecord, VerticalRecord};
 use crate::error::{Error, Result};
 use crate::input::{LogInfo, LogMessage};
+use crate::msg::accalign::{Alignment, DTerms, Vertical};
 use crate::msg::json::Axes;
 use crate::msg::patch;
 use crate::msg::ros::{Header, Imu, Quaternion, RosMessage, Time, Vector3, Vector3Stamped};
 use crate::msg::sample::ImuSample;
 use crate::output::channels::{json_channel, ros_channel};
 use crate::output::{ChannelCopies, McapOutput, Sequence, Target, write_error};
-use crate::schemas;
+use crate::schemas::{self, JsonSchemaDoc};
 
 /// Topic of the compensated IMU.
 pub const IMU_COMPENSATED: &str = "/accalign/imu_compensated";
@@ -44,6 +46,88 @@ pub const ALIGNMENT: &str = "/accalign/alignment";
 /// 384 MB) in about two thirds of the time; see BENCHMARKS.md.
 const ZSTD_LEVEL: u32 = 1;
 
+/// One of the replay's output channels (`--outputs`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OutputChannel {
+    /// [`IMU_COMPENSATED`].
+    Imu,
+    /// [`MOTION_ACCEL`].
+    Motion,
+    /// [`D_TERMS`].
+    DTerms,
+    /// [`VERTICAL`].
+    Vertical,
+    /// [`ALIGNMENT`].
+    Alignment,
+}
+
+accalign_core::named!(
+    OutputChannel,
+    "output channel",
+    [
+        (Imu, "imu"),
+        (Motion, "motion"),
+        (DTerms, "d_terms"),
+        (Vertical, "vertical"),
+        (Alignment, "alignment")
+    ]
+);
+
+/// The encoding of the record channels ([`D_TERMS`], [`VERTICAL`], [`ALIGNMENT`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RecordEncoding {
+    /// CDR with the `accalign_msgs` `ros2msg` schemas: every viewer and the ROS 2 tools.
+    #[default]
+    Cdr,
+    /// JSON with the JSON Schemas of `schemas/`, for scripts.
+    Json,
+}
+
+accalign_core::named!(
+    RecordEncoding,
+    "output encoding",
+    [(Cdr, "cdr"), (Json, "json")]
+);
+
+/// The compression of the output's chunks.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum OutputCompression {
+    /// zstd, level 1.
+    #[default]
+    Zstd,
+    /// LZ4: larger, faster to write and read.
+    Lz4,
+    /// None.
+    None,
+}
+
+accalign_core::named!(
+    OutputCompression,
+    "compression",
+    [(Zstd, "zstd"), (Lz4, "lz4"), (None, "none")]
+);
+
+/// What the output MCAP holds and how it is written (conventions §5).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutputOptions {
+    /// The channels written (`--outputs`, default all).
+    pub channels: Vec<OutputChannel>,
+    /// The encoding of the record channels.
+    pub encoding: RecordEncoding,
+    /// The chunk compression.
+    pub compression: OutputCompression,
+}
+
+impl Default for OutputOptions {
+    fn default() -> Self {
+        Self {
+            channels: <OutputChannel as accalign_core::names::Named>::ALL.to_vec(),
+            encoding: RecordEncoding::Cdr,
+            compression: OutputCompression::Zstd,
+        }
+    }
+}
+
 /// Writes the replay's output MCAP through [`McapOutput`]: the engine's thread encodes the
 /// messages (CDR, JSON), the writer thread compresses and writes them.
 ///
@@ -53,53 +137,108 @@ const ZSTD_LEVEL: u32 = 1;
 /// thread, 6.8–7.0 s against 5.8 s for the one-hour flight, see BENCHMARKS.md).
 pub struct McapSink<W> {
     channels: OutputChannels,
+    encoding: RecordEncoding,
     out: McapOutput<W>,
-    /// Encoding buffers reused for every sample (no allocation per message).
+    /// Encoding buffers and messages reused for every sample (no allocation per message).
     buf: Vec<u8>,
     motion_buf: Vec<u8>,
+    d_terms: DTerms,
+    vertical: Vertical,
+    alignment: Alignment,
 }
 
-/// The ids of the five output channels.
+/// The ids of the output channels written.
 #[derive(Clone, Copy, Debug)]
 struct OutputChannels {
-    imu: u16,
-    motion: u16,
-    d_terms: u16,
-    vertical: u16,
-    alignment: u16,
+    imu: Option<u16>,
+    motion: Option<u16>,
+    d_terms: Option<u16>,
+    vertical: Option<u16>,
+    alignment: Option<u16>,
 }
 
-/// Starts the file on `w`: header and the five output channels.
-fn start_file<W: Write + Seek>(w: W) -> Result<(mcap::Writer<W>, OutputChannels)> {
+fn compression(c: OutputCompression) -> Option<Compression> {
+    match c {
+        OutputCompression::Zstd => Some(Compression::Zstd),
+        OutputCompression::Lz4 => Some(Compression::Lz4),
+        OutputCompression::None => None,
+    }
+}
+
+/// Adds the channel `which` on `topic` when `opts` asks for it: CDR of `M`, or the JSON schema
+/// `json` when given and the records are JSON.
+fn channel<M: RosMessage, W: Write + Seek>(
+    mcap: &mut mcap::Writer<W>,
+    opts: &OutputOptions,
+    which: OutputChannel,
+    topic: &str,
+    json: Option<JsonSchemaDoc>,
+) -> Result<Option<u16>> {
+    if !opts.channels.contains(&which) {
+        return Ok(None);
+    }
+    match (json, opts.encoding) {
+        (Some(doc), RecordEncoding::Json) => json_channel(mcap, doc, topic).map(Some),
+        _ => ros_channel::<M, W>(mcap, topic).map(Some),
+    }
+}
+
+/// Starts the file on `w`: header and the output channels.
+fn start_file<W: Write + Seek>(
+    w: W,
+    opts: &OutputOptions,
+) -> Result<(mcap::Writer<W>, OutputChannels)> {
     let mut mcap = WriteOptions::new()
-        .compression(Some(Compression::Zstd))
+        .compression(compression(opts.compression))
         .compression_level(ZSTD_LEVEL)
         .compression_threads(0)
         .profile("ros2")
         .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
         .create(w)
         .map_err(write_error)?;
-    let imu = ros_channel::<Imu, W>(&mut mcap, IMU_COMPENSATED)?;
-    let motion = ros_channel::<Vector3Stamped, W>(&mut mcap, MOTION_ACCEL)?;
+    let m = &mut mcap;
     let channels = OutputChannels {
-        imu,
-        motion,
-        d_terms: json_channel(&mut mcap, schemas::ACCALIGN_D_TERMS, D_TERMS)?,
-        vertical: json_channel(&mut mcap, schemas::ACCALIGN_VERTICAL, VERTICAL)?,
-        alignment: json_channel(&mut mcap, schemas::ACCALIGN_ALIGNMENT, ALIGNMENT)?,
+        imu: channel::<Imu, W>(m, opts, OutputChannel::Imu, IMU_COMPENSATED, None)?,
+        motion: channel::<Vector3Stamped, W>(m, opts, OutputChannel::Motion, MOTION_ACCEL, None)?,
+        d_terms: channel::<DTerms, W>(
+            m,
+            opts,
+            OutputChannel::DTerms,
+            D_TERMS,
+            Some(schemas::ACCALIGN_D_TERMS),
+        )?,
+        vertical: channel::<Vertical, W>(
+            m,
+            opts,
+            OutputChannel::Vertical,
+            VERTICAL,
+            Some(schemas::ACCALIGN_VERTICAL),
+        )?,
+        alignment: channel::<Alignment, W>(
+            m,
+            opts,
+            OutputChannel::Alignment,
+            ALIGNMENT,
+            Some(schemas::ACCALIGN_ALIGNMENT),
+        )?,
     };
     Ok((mcap, channels))
 }
 
 impl<W: Write + Seek + Send + 'static> McapSink<W> {
-    /// Starts the file on `w` (header and the five output channels) and the writer thread.
-    pub fn new(w: W) -> Result<Self> {
-        let (mcap, channels) = start_file(w)?;
+    /// Starts the file on `w` (header and the output channels of `opts`) and the writer
+    /// thread.
+    pub fn new(w: W, opts: &OutputOptions) -> Result<Self> {
+        let (mcap, channels) = start_file(w, opts)?;
         Ok(Self {
             channels,
+            encoding: opts.encoding,
             out: McapOutput::start(mcap)?,
             buf: Vec::with_capacity(1024),
             motion_buf: Vec::with_capacity(256),
+            d_terms: DTerms::default(),
+            vertical: Vertical::default(),
+            alignment: Alignment::default(),
         })
     }
 
@@ -113,9 +252,58 @@ impl<W: Write + Seek + Send + 'static> McapSink<W> {
             .put(Target::Output(channel), Sequence::Next, times, data)
     }
 
-    fn put_json<T: Serialize>(&mut self, channel: u16, times: (u64, u64), value: &T) -> Result<()> {
-        self.out
-            .put_json(Target::Output(channel), Sequence::Next, times, value)
+    /// One record on `channel`: `json` as JSON, or `msg` (filled by the caller) as CDR.
+    fn put_record<T: Serialize, M: RosMessage>(
+        &mut self,
+        channel: u16,
+        times: (u64, u64),
+        json: &T,
+        msg: fn(&mut Self) -> &mut M,
+    ) -> Result<()> {
+        match self.encoding {
+            RecordEncoding::Json => {
+                self.out
+                    .put_json(Target::Output(channel), Sequence::Next, times, json)
+            }
+            RecordEncoding::Cdr => {
+                let mut buf = std::mem::take(&mut self.buf);
+                let encoded = msg(self)
+                    .encode_into(&mut buf)
+                    .map_err(|e| Error::internal(e.to_string()));
+                let written = encoded.and_then(|()| self.put(channel, times, &buf));
+                self.buf = buf;
+                written
+            }
+        }
+    }
+
+    /// The compensated IMU and the motion acceleration, each when it is written.
+    fn imu_and_motion(&mut self, s: &SampleOut<'_>, times: (u64, u64)) -> Result<()> {
+        let ch = self.channels;
+        if ch.imu.is_none() && ch.motion.is_none() {
+            return Ok(());
+        }
+        let axes = s.imu.sensor_axes;
+        let (mut imu_buf, mut motion_buf) = (
+            std::mem::take(&mut self.buf),
+            std::mem::take(&mut self.motion_buf),
+        );
+        let mut written = encode_sample(
+            s.raw,
+            s.imu,
+            in_axes(&s.out.f_comp_mps2, axes),
+            in_axes(&s.out.motion_accel_mps2, axes),
+            &mut imu_buf,
+            &mut motion_buf,
+        );
+        if let Some(id) = ch.imu {
+            written = written.and_then(|()| self.put(id, times, &imu_buf));
+        }
+        if let Some(id) = ch.motion {
+            written = written.and_then(|()| self.put(id, times, &motion_buf));
+        }
+        (self.buf, self.motion_buf) = (imu_buf, motion_buf);
+        written
     }
 }
 
@@ -196,32 +384,36 @@ impl<W: Write + Seek + Send + 'static> Sink for McapSink<W> {
 
     fn sample(&mut self, s: &SampleOut<'_>) -> Result<()> {
         let times = (s.raw.log_time_ns, s.raw.publish_time_ns);
-        let axes = s.imu.sensor_axes;
-        let (mut imu_buf, mut motion_buf) = (
-            std::mem::take(&mut self.buf),
-            std::mem::take(&mut self.motion_buf),
-        );
+        self.imu_and_motion(s, times)?;
         let ch = self.channels;
-        let written = encode_sample(
-            s.raw,
-            s.imu,
-            in_axes(&s.out.f_comp_mps2, axes),
-            in_axes(&s.out.motion_accel_mps2, axes),
-            &mut imu_buf,
-            &mut motion_buf,
-        )
-        .and_then(|()| self.put(ch.imu, times, &imu_buf))
-        .and_then(|()| self.put(ch.motion, times, &motion_buf));
-        (self.buf, self.motion_buf) = (imu_buf, motion_buf);
-        written?;
-        let d = DTermsRecord::new(s.t_ns, &s.out, &s.state, s.velocity_source);
-        self.put_json(ch.d_terms, times, &d)?;
-        let v = VerticalRecord::new(s.t_ns, &s.out, s.epsilon_rad, s.f_h_mps2);
-        self.put_json(ch.vertical, times, &v)
+        if let Some(id) = ch.d_terms {
+            let d = DTermsRecord::new(s.t_ns, &s.out, &s.state, s.velocity_source);
+            if self.encoding == RecordEncoding::Cdr {
+                d.fill(&s.imu.frame_id, &mut self.d_terms);
+            }
+            self.put_record(id, times, &d, |sink| &mut sink.d_terms)?;
+        }
+        if let Some(id) = ch.vertical {
+            let v = VerticalRecord::new(s.t_ns, &s.out, s.epsilon_rad, s.f_h_mps2);
+            if self.encoding == RecordEncoding::Cdr {
+                v.fill(&s.imu.frame_id, &mut self.vertical);
+            }
+            self.put_record(id, times, &v, |sink| &mut sink.vertical)?;
+        }
+        if ch.alignment.is_some() && self.alignment.header.frame_id != s.imu.frame_id {
+            self.alignment.header.frame_id.clone_from(&s.imu.frame_id);
+        }
+        Ok(())
     }
 
     fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()> {
-        self.put_json(self.channels.alignment, (t_ns, t_ns), rec)
+        let Some(id) = self.channels.alignment else {
+            return Ok(());
+        };
+        if self.encoding == RecordEncoding::Cdr {
+            rec.fill(&mut self.alignment);
+        }
+        self.put_record(id, (t_ns, t_ns), rec, |sink| &mut sink.alignment)
     }
 }
 

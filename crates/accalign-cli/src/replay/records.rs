@@ -1,15 +1,20 @@
-//! The JSON records written on `/accalign/d_terms`, `/accalign/vertical` and
-//! `/accalign/alignment` (conventions §5); their JSON Schemas are in `schemas/`.
+//! The records written on `/accalign/d_terms`, `/accalign/vertical` and `/accalign/alignment`
+//! (conventions §5): as JSON (schemas in `schemas/`) or filled into the CDR messages of
+//! `accalign_msgs` ([`crate::msg::accalign`]), where a missing value is NaN with its flag false.
 
 use super::transfer::TransferEstimate;
 use accalign_core::alignment::{AlignmentEstimate, StateGroup};
 use accalign_core::compensate::Compensated;
-use accalign_core::frames::{Body, Ned, Vector};
+use accalign_core::frames::{Body, Vector};
 use accalign_core::gravity::MGAL_MPS2;
 use accalign_core::motion::NavState;
 use serde::Serialize;
 
+use crate::msg::accalign::{
+    Alignment, DTerms, VELOCITY_CHANNEL, VELOCITY_DERIVED_FROM_POSITION, VELOCITY_ZERO, Vertical,
+};
 use crate::msg::json::{Axes, JsonTime, Ned3};
+use crate::msg::ros::{Time, Vector3};
 
 /// Where the velocity of a navigation state came from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -163,11 +168,36 @@ pub struct Observable {
     pub scale_factor: Option<[bool; 3]>,
 }
 
-fn ned3(v: &Vector<Ned>) -> Ned3 {
-    Ned3 {
-        north: v.north(),
-        east: v.east(),
-        down: v.down(),
+/// The ROS stamp of a record's time.
+fn ros_time(t: JsonTime) -> Time {
+    Time {
+        sec: i32::try_from(t.sec).unwrap_or(i32::MAX),
+        nanosec: t.nsec,
+    }
+}
+
+/// A NED triple as a `geometry_msgs/Vector3` (x north, y east, z down).
+fn ned_vector(v: &Ned3) -> Vector3 {
+    Vector3 {
+        x: v.north,
+        y: v.east,
+        z: v.down,
+    }
+}
+
+/// A 1-sigma, or NaN where there is none.
+fn or_nan(v: [Option<f64>; 3]) -> [f64; 3] {
+    v.map(|x| x.unwrap_or(f64::NAN))
+}
+
+impl VelocitySource {
+    /// The `velocity_source` constant of `accalign_msgs/msg/DTerms`.
+    pub fn code(self) -> u8 {
+        match self {
+            VelocitySource::Channel => VELOCITY_CHANNEL,
+            VelocitySource::DerivedFromPosition => VELOCITY_DERIVED_FROM_POSITION,
+            VelocitySource::Zero => VELOCITY_ZERO,
+        }
     }
 }
 
@@ -190,8 +220,8 @@ impl DTermsRecord {
                 latitude: state.lat_rad.to_degrees(),
                 longitude: state.lon_rad.to_degrees(),
                 height: state.h_m,
-                velocity_ned: ned3(&state.v_ned_mps),
-                acceleration_ned: ned3(&state.a_ned_mps2),
+                velocity_ned: Ned3::from_core(&state.v_ned_mps),
+                acceleration_ned: Ned3::from_core(&state.a_ned_mps2),
                 velocity_source: source,
             },
         }
@@ -258,5 +288,74 @@ impl AlignmentRecord {
             residual_rms_mps2: e.residual_rms_mps2,
             gyro: gyro.map(|g| GyroRecord::new(g, axes)),
         }
+    }
+}
+
+impl DTermsRecord {
+    /// This record as the CDR message, stamped and framed for `frame_id`.
+    pub fn fill(&self, frame_id: &str, m: &mut DTerms) {
+        m.header.stamp = ros_time(self.timestamp);
+        if m.header.frame_id != frame_id {
+            frame_id.clone_into(&mut m.header.frame_id);
+        }
+        (m.d1_mps2, m.d2_mps2, m.d_mps2) = (self.d1_mps2, self.d2_mps2, self.d_mps2);
+        (m.d1_mgal, m.d2_mgal, m.d_mgal) = (self.d1_mgal, self.d2_mgal, self.d_mgal);
+        (m.eotvos_mps2, m.eotvos_mgal) = (self.eotvos_mps2, self.eotvos_mgal);
+        m.normal_gravity_mps2 = self.normal_gravity_mps2;
+        let nav = &self.nav;
+        (m.latitude_deg, m.longitude_deg, m.height_m) = (nav.latitude, nav.longitude, nav.height);
+        m.velocity_ned = ned_vector(&nav.velocity_ned);
+        m.acceleration_ned = ned_vector(&nav.acceleration_ned);
+        m.velocity_source = nav.velocity_source.code();
+    }
+}
+
+impl VerticalRecord {
+    /// This record as the CDR message, stamped and framed for `frame_id`.
+    pub fn fill(&self, frame_id: &str, m: &mut Vertical) {
+        m.header.stamp = ros_time(self.timestamp);
+        if m.header.frame_id != frame_id {
+            frame_id.clone_into(&mut m.header.frame_id);
+        }
+        m.theta_rad = self.theta_rad;
+        (m.theta_north_rad, m.theta_east_rad) = (self.theta_north_rad, self.theta_east_rad);
+        m.theta_compensated_rad = self.theta_compensated_rad;
+        m.horizontal_specific_force_mps2 = self.horizontal_specific_force_mps2;
+        m.epsilon_rad = self.epsilon_rad;
+        (m.gamma_mps2, m.gamma_mgal) = (self.gamma_mps2, self.gamma_mgal);
+    }
+}
+
+impl AlignmentRecord {
+    /// This record as the CDR message (its header's frame is the caller's): NaN and a false
+    /// flag for what is not estimated or not observable.
+    pub fn fill(&self, m: &mut Alignment) {
+        m.header.stamp = ros_time(self.timestamp);
+        if m.sensor_axes != self.sensor_axes.name() {
+            self.sensor_axes.name().clone_into(&mut m.sensor_axes);
+        }
+        m.samples_used = self.samples_used;
+        m.bias_mps2 = self.bias_mps2;
+        m.bias_sigma_mps2 = or_nan(self.bias_sigma_mps2);
+        m.bias_observable = self.observable.bias;
+        m.misalignment_rad = self.misalignment_rad;
+        m.misalignment_sigma_rad = or_nan(self.misalignment_sigma_rad);
+        m.misalignment_observable = self.observable.misalignment;
+        m.scale_factor_error = self.scale_factor_error.unwrap_or([f64::NAN; 3]);
+        m.scale_factor_error_sigma = or_nan(self.scale_factor_error_sigma.unwrap_or([None; 3]));
+        m.scale_factor_observable = self.observable.scale_factor.unwrap_or([false; 3]);
+        m.residual_rms_mps2 = self.residual_rms_mps2;
+        m.gyros_used = self.gyro.is_some();
+        let nan3 = [f64::NAN; 3];
+        let g = self.gyro.as_ref();
+        m.gyro_bias_radps = g.map_or(nan3, |g| g.gyro_bias_radps);
+        m.gyro_bias_sigma_radps = or_nan(g.map_or([None; 3], |g| g.gyro_bias_sigma_radps));
+        m.gyro_bias_observable = m.gyro_bias_sigma_radps.map(f64::is_finite);
+        m.time_offset_s = g.map_or(f64::NAN, |g| g.time_offset_s);
+        m.time_offset_sigma_s = g.and_then(|g| g.time_offset_sigma_s).unwrap_or(f64::NAN);
+        m.time_offset_observable = m.time_offset_sigma_s.is_finite();
+        m.lever_arm_m = g.map_or(nan3, |g| g.lever_arm_m);
+        m.lever_arm_sigma_m = or_nan(g.map_or([None; 3], |g| g.lever_arm_sigma_m));
+        m.lever_arm_estimated = m.lever_arm_sigma_m.map(f64::is_finite);
     }
 }

@@ -324,7 +324,7 @@ impl Summary {
             s,
             "  IMU       {} ({})",
             i.imu_topic,
-            axes_name(i.sensor_axes)
+            Axes::name(i.sensor_axes)
         );
         for (role, t) in [
             ("position", &i.fix_topic),
@@ -337,7 +337,7 @@ impl Summary {
         let _ = writeln!(
             s,
             "\nestimate ({} axes)          x              y              z",
-            axes_name(i.sensor_axes)
+            Axes::name(i.sensor_axes)
         );
         row(
             &mut s,
@@ -475,13 +475,6 @@ fn axis_words(reason: &str, axes: Axes) -> String {
         Axes::Flu => reason
             .replace("right (y)", "left (y)")
             .replace("down (z)", "up (z)"),
-    }
-}
-
-fn axes_name(a: Axes) -> &'static str {
-    match a {
-        Axes::Flu => "FLU",
-        Axes::Frd => "FRD",
     }
 }
 
