@@ -107,7 +107,7 @@ fn replay_run(log: &Path, out: &Path, copy_input: bool, gyros: bool) -> Run {
     opts.progress = false;
     let t0 = Instant::now();
     let file = File::create(out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
-    let sink = McapSink::new(BufWriter::new(file)).unwrap_or_else(|e| panic!("{e}"));
+    let sink = McapSink::new(BufWriter::new(file), &opts.output).unwrap_or_else(|e| panic!("{e}"));
     let mut sink = Counting {
         inner: sink,
         messages: 0,

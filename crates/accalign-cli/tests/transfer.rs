@@ -602,3 +602,61 @@ fn convert_refuses_bad_psins_files_with_one_line() {
     let missing = convert(&imu, &dir.path().join("absent.txt"), &log);
     assert_eq!(missing.status.code(), Some(66));
 }
+
+#[test]
+fn the_compensated_imu_has_the_running_gyro_bias_removed() {
+    use accalign_cli::msg::accalign::Alignment;
+    let dir = tempfile::tempdir().unwrap();
+    let (log, truth) = simulate(dir.path(), "vehicle_transfer.toml", 2);
+    let out = dir.path().join("out.mcap");
+    let mut opts = ReplayOptions::new(log);
+    opts.progress = false;
+    accalign_cli::replay::run_to_file(&opts, &out, false, None).unwrap();
+    let data = std::fs::read(&out).unwrap();
+    let stamp = |imu: &Imu| (imu.header.stamp.sec, imu.header.stamp.nanosec);
+    let mut input = std::collections::HashMap::new();
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/imu/data" {
+            let imu = Imu::decode(&m.data).unwrap();
+            input.insert(stamp(&imu), imu.angular_velocity);
+        }
+    }
+    let (mut bias, mut checked, mut corrected) = (None::<[f64; 3]>, 0, 0);
+    for m in mcap::MessageStream::new(&data).unwrap() {
+        let m = m.unwrap();
+        match m.channel.topic.as_str() {
+            "/accalign/alignment" => {
+                let a = Alignment::decode(&m.data).unwrap();
+                assert!(a.gyros_used);
+                bias = Some(a.gyro_bias_radps);
+            }
+            "/accalign/imu_compensated" => {
+                let imu = Imu::decode(&m.data).unwrap();
+                let w_in = input[&stamp(&imu)];
+                let b = bias.unwrap_or_default();
+                let w = imu.angular_velocity;
+                let expected = [w_in.x - b[0], w_in.y - b[1], w_in.z - b[2]];
+                assert_eq!([w.x, w.y, w.z], expected, "at {:?}", stamp(&imu));
+                checked += 1;
+                corrected += usize::from(bias.is_some());
+            }
+            _ => {}
+        }
+    }
+    assert!(
+        checked > 19_000 && corrected > checked * 9 / 10,
+        "{checked} {corrected}"
+    );
+    // The last running estimate is the truth's gyro bias, well within the 0.05°/s it removes.
+    let b_true = f3(&truth["gyroscope"]["bias_flu_radps"]);
+    let b = bias.unwrap();
+    for i in 0..3 {
+        assert!(
+            (b[i] - b_true[i]).abs() < 0.05 * b_true[i].abs(),
+            "b_g[{i}] {} vs {}",
+            b[i],
+            b_true[i]
+        );
+    }
+}

@@ -10,6 +10,8 @@ use super::ros::Vector3;
 pub struct ImuLayout {
     /// End of the header (stamp and frame_id with its NUL).
     pub header_end: usize,
+    /// Start of `angular_velocity`.
+    pub angular_velocity: usize,
     /// Start of `linear_acceleration`.
     pub linear_acceleration: usize,
 }
@@ -32,6 +34,7 @@ pub fn canonical_imu_layout(data: &[u8]) -> Option<ImuLayout> {
         && body.len() == padded + 296;
     canonical.then_some(ImuLayout {
         header_end: 4 + header_end,
+        angular_velocity: 4 + padded + 104,
         linear_acceleration: 4 + padded + 200,
     })
 }
@@ -42,13 +45,24 @@ fn put_vector3(out: &mut [u8], v: &Vector3) {
     }
 }
 
-/// For a canonical `raw` Imu message: `raw` with its linear acceleration replaced by `f` into
-/// `imu_out`, and the `Vector3Stamped` of `motion` with `raw`'s header into `motion_out`;
-/// `false` (outputs untouched) for any other message.
+/// The vectors of a compensated IMU message, in the message's axes.
+#[derive(Clone, Copy, Debug)]
+pub struct Compensation {
+    /// The compensated specific force (m/s²), replacing `linear_acceleration`.
+    pub f: Vector3,
+    /// The angular rate with the gyro bias removed (rad/s), replacing `angular_velocity`;
+    /// `None` keeps the input's.
+    pub rate: Option<Vector3>,
+    /// The motion acceleration (m/s²) of the `Vector3Stamped`.
+    pub motion: Vector3,
+}
+
+/// For a canonical `raw` Imu message: `raw` with its linear acceleration (and angular velocity,
+/// when given) replaced into `imu_out`, and the `Vector3Stamped` of the motion acceleration with
+/// `raw`'s header into `motion_out`; `false` (outputs untouched) for any other message.
 pub fn compensated_imu(
     raw: &[u8],
-    f: &Vector3,
-    motion: &Vector3,
+    c: &Compensation,
     imu_out: &mut Vec<u8>,
     motion_out: &mut Vec<u8>,
 ) -> bool {
@@ -58,11 +72,15 @@ pub fn compensated_imu(
     imu_out.clear();
     imu_out.extend_from_slice(raw);
     let at = layout.linear_acceleration;
-    put_vector3(&mut imu_out[at..at + 24], f);
+    put_vector3(&mut imu_out[at..at + 24], &c.f);
+    if let Some(rate) = &c.rate {
+        let at = layout.angular_velocity;
+        put_vector3(&mut imu_out[at..at + 24], rate);
+    }
     motion_out.clear();
     motion_out.extend_from_slice(&raw[..layout.header_end]);
     let padded = 4 + (layout.header_end - 4).div_ceil(8) * 8;
     motion_out.resize(padded + 24, 0);
-    put_vector3(&mut motion_out[padded..], motion);
+    put_vector3(&mut motion_out[padded..], &c.motion);
     true
 }

@@ -23,7 +23,7 @@ use crate::error::{Error, Result};
 use crate::input::{LogInfo, LogMessage};
 use crate::msg::accalign::{Alignment, DTerms, Vertical};
 use crate::msg::json::Axes;
-use crate::msg::patch;
+use crate::msg::patch::{self, Compensation};
 use crate::msg::ros::{Header, Imu, Quaternion, RosMessage, Time, Vector3, Vector3Stamped};
 use crate::msg::sample::ImuSample;
 use crate::output::channels::{json_channel, ros_channel};
@@ -145,6 +145,9 @@ pub struct McapSink<W> {
     d_terms: DTerms,
     vertical: Vertical,
     alignment: Alignment,
+    /// The gyro bias of the latest running estimate, in the input's axes (rad/s), removed from
+    /// the compensated IMU's angular velocity; `None` without the gyros.
+    gyro_bias: Option<[f64; 3]>,
 }
 
 /// The ids of the output channels written.
@@ -239,6 +242,7 @@ impl<W: Write + Seek + Send + 'static> McapSink<W> {
             d_terms: DTerms::default(),
             vertical: Vertical::default(),
             alignment: Alignment::default(),
+            gyro_bias: None,
         })
     }
 
@@ -288,14 +292,20 @@ impl<W: Write + Seek + Send + 'static> McapSink<W> {
             std::mem::take(&mut self.buf),
             std::mem::take(&mut self.motion_buf),
         );
-        let mut written = encode_sample(
-            s.raw,
-            s.imu,
-            in_axes(&s.out.f_comp_mps2, axes),
-            in_axes(&s.out.motion_accel_mps2, axes),
-            &mut imu_buf,
-            &mut motion_buf,
-        );
+        let rate = self.gyro_bias.map(|b| {
+            let w = in_axes(&s.imu.angular_rate_radps, axes);
+            Vector3 {
+                x: w.x - b[0],
+                y: w.y - b[1],
+                z: w.z - b[2],
+            }
+        });
+        let c = Compensation {
+            f: in_axes(&s.out.f_comp_mps2, axes),
+            rate,
+            motion: in_axes(&s.out.motion_accel_mps2, axes),
+        };
+        let mut written = encode_sample(s.raw, s.imu, &c, &mut imu_buf, &mut motion_buf);
         if let Some(id) = ch.imu {
             written = written.and_then(|()| self.put(id, times, &imu_buf));
         }
@@ -316,10 +326,14 @@ fn in_axes(v: &Vector<Body>, axes: Axes) -> Vector3 {
 }
 
 /// The compensated `sensor_msgs/msg/Imu`: the input message itself when it is one (only the
-/// linear acceleration replaced), else one built from the decoded sample.
-fn compensated_imu(raw: &LogMessage, imu: &ImuSample, f: Vector3) -> Imu {
+/// linear acceleration, and the angular velocity when given, replaced), else one built from the
+/// decoded sample.
+fn compensated_imu(raw: &LogMessage, imu: &ImuSample, c: &Compensation) -> Imu {
     let mut msg = Imu::decode(&raw.data).unwrap_or_else(|_| fallback_imu(imu));
-    msg.linear_acceleration = f;
+    msg.linear_acceleration = c.f;
+    if let Some(rate) = c.rate {
+        msg.angular_velocity = rate;
+    }
     msg
 }
 
@@ -348,20 +362,19 @@ fn fallback_imu(imu: &ImuSample) -> Imu {
 fn encode_sample(
     raw: &LogMessage,
     imu: &ImuSample,
-    f: Vector3,
-    motion: Vector3,
+    c: &Compensation,
     imu_out: &mut Vec<u8>,
     motion_out: &mut Vec<u8>,
 ) -> Result<()> {
-    if patch::compensated_imu(&raw.data, &f, &motion, imu_out, motion_out) {
+    if patch::compensated_imu(&raw.data, c, imu_out, motion_out) {
         return Ok(());
     }
-    let msg = compensated_imu(raw, imu, f);
+    let msg = compensated_imu(raw, imu, c);
     let err = |e: crate::msg::EncodeError| Error::internal(e.to_string());
     msg.encode_into(imu_out).map_err(err)?;
     Vector3Stamped {
         header: msg.header,
-        vector: motion,
+        vector: c.motion,
     }
     .encode_into(motion_out)
     .map_err(err)
@@ -407,6 +420,7 @@ impl<W: Write + Seek + Send + 'static> Sink for McapSink<W> {
     }
 
     fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()> {
+        self.gyro_bias = rec.gyro.as_ref().map(|g| g.gyro_bias_radps);
         let Some(id) = self.channels.alignment else {
             return Ok(());
         };
@@ -452,11 +466,11 @@ mod tests {
     }
 
     /// What the sink wrote before the in-place patch: decode, replace, encode.
-    fn reference(raw: &LogMessage, imu: &ImuSample, f: Vector3, m: Vector3) -> (Vec<u8>, Vec<u8>) {
-        let msg = compensated_imu(raw, imu, f);
+    fn reference(raw: &LogMessage, imu: &ImuSample, c: &Compensation) -> (Vec<u8>, Vec<u8>) {
+        let msg = compensated_imu(raw, imu, c);
         let motion = Vector3Stamped {
             header: msg.header.clone(),
-            vector: m,
+            vector: c.motion,
         };
         (msg.encode().unwrap(), motion.encode().unwrap())
     }
@@ -501,11 +515,21 @@ mod tests {
                     patch::canonical_imu_layout(&raw.data).is_some(),
                     order == Endianness::Little
                 );
-                let (mut a, mut b) = (Vec::new(), Vec::new());
-                encode_sample(&raw, &sample, f, m, &mut a, &mut b).unwrap();
-                let (ra, rb) = reference(&raw, &sample, f, m);
-                assert_eq!(a, ra, "imu, frame {frame:?}, {order:?}");
-                assert_eq!(b, rb, "motion, frame {frame:?}, {order:?}");
+                let rate = Vector3 {
+                    x: 1e-3,
+                    y: -2.5,
+                    z: 0.0,
+                };
+                for rate in [None, Some(rate)] {
+                    let c = Compensation { f, rate, motion: m };
+                    let (mut a, mut b) = (Vec::new(), Vec::new());
+                    encode_sample(&raw, &sample, &c, &mut a, &mut b).unwrap();
+                    let (ra, rb) = reference(&raw, &sample, &c);
+                    assert_eq!(a, ra, "imu, frame {frame:?}, {order:?}, {rate:?}");
+                    assert_eq!(b, rb, "motion, frame {frame:?}, {order:?}");
+                    let back = Imu::decode(&a).unwrap();
+                    assert_eq!(back.angular_velocity, rate.unwrap_or(msg.angular_velocity));
+                }
             }
         }
     }
@@ -524,10 +548,14 @@ mod tests {
             data,
         };
         let sample = imu_from_ros(&msg, 1).unwrap();
-        let f = Vector3::default();
+        let c = Compensation {
+            f: Vector3::default(),
+            rate: None,
+            motion: Vector3::default(),
+        };
         let (mut a, mut b) = (Vec::new(), Vec::new());
-        encode_sample(&raw, &sample, f, f, &mut a, &mut b).unwrap();
-        assert_eq!((a, b), reference(&raw, &sample, f, f));
+        encode_sample(&raw, &sample, &c, &mut a, &mut b).unwrap();
+        assert_eq!((a, b), reference(&raw, &sample, &c));
         assert!(patch::canonical_imu_layout(&[0, 1, 0, 0, 1]).is_none());
     }
 }
