@@ -145,53 +145,26 @@ fn pod_transfer_estimates_the_lever_arm_within_two_centimetres() {
     );
 }
 
-/// `log` rewritten with `edit` applied to every IMU and attitude message.
+/// `log` rewritten with `imu` applied to every IMU message and `att` to every attitude one.
 fn rewrite(
     log: &Path,
     out: &Path,
     mut imu: impl FnMut(&mut Imu),
     mut att: impl FnMut(u64, &mut QuaternionStamped),
 ) {
-    let data = std::fs::read(log).unwrap();
-    let mut w = common::indexed_options()
-        .create(std::io::BufWriter::new(std::fs::File::create(out).unwrap()))
-        .unwrap();
-    let mut ids = std::collections::HashMap::new();
-    for m in mcap::MessageStream::new(&data).unwrap() {
-        let m = m.unwrap();
-        let id = *ids.entry(m.channel.id).or_insert_with(|| {
-            let s = m.channel.schema.as_ref().unwrap();
-            let schema = w.add_schema(&s.name, &s.encoding, &s.data).unwrap();
-            w.add_channel(
-                schema,
-                &m.channel.topic,
-                &m.channel.message_encoding,
-                &m.channel.metadata,
-            )
-            .unwrap()
-        });
-        let payload = match m.channel.topic.as_str() {
-            "/imu/data" => {
-                let mut msg = Imu::decode(&m.data).unwrap();
-                imu(&mut msg);
-                msg.encode().unwrap()
-            }
-            "/reference/attitude" => {
-                let mut msg = QuaternionStamped::decode(&m.data).unwrap();
-                att(m.log_time, &mut msg);
-                msg.encode().unwrap()
-            }
-            _ => m.data.to_vec(),
-        };
-        let header = mcap::records::MessageHeader {
-            channel_id: id,
-            sequence: m.sequence,
-            log_time: m.log_time,
-            publish_time: m.publish_time,
-        };
-        w.write_to_known_channel(&header, &payload).unwrap();
-    }
-    w.finish().unwrap();
+    common::rewrite_log(log, out, |topic, log_time, data| match topic {
+        "/imu/data" => {
+            let mut msg = Imu::decode(data).unwrap();
+            imu(&mut msg);
+            msg.encode().unwrap()
+        }
+        "/reference/attitude" => {
+            let mut msg = QuaternionStamped::decode(data).unwrap();
+            att(log_time, &mut msg);
+            msg.encode().unwrap()
+        }
+        _ => data.to_vec(),
+    });
 }
 
 #[test]

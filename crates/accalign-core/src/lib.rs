@@ -18,6 +18,7 @@
 //! | [`vertical`] | apparent-vertical angle θ, Γ | §3, §7 |
 //! | [`alignment`] | bias, misalignment, scale estimation from compensated readings | §9, conventions §3, §5 |
 //! | [`compensate`] | streaming compensator | §9, conventions §1 |
+//! | [`mounting`] | the IMU's mounting from its specific force: Wahba's fit, the 24 axis-aligned rotations | §13 |
 //! | [`names`] | the names of the model choices (`Named`, `FromStr`) | conventions §7 |
 //!
 //! Everything is SI (m, s, rad, m/s, m/s²) and `no_std` without allocation; the
@@ -39,6 +40,7 @@ pub mod gravity;
 pub mod lsq;
 pub mod math;
 pub mod motion;
+pub mod mounting;
 pub mod names;
 pub mod sensitivity;
 pub mod sensor;

@@ -12,6 +12,7 @@ use crate::cli::{Format, InputArgs, named, parse_position, parse_positive_second
 use crate::error::{Error, Result, write_stdout};
 use crate::msg::sample::GeoPosition;
 use crate::output::AtomicOutput;
+use crate::replay::mounting;
 use crate::replay::output::{OutputChannel, OutputCompression, OutputOptions, RecordEncoding};
 use crate::replay::summary::Summary;
 use crate::replay::{
@@ -155,10 +156,17 @@ pub struct ReplayArgs {
     /// channel if there is one, else the base is taken to be at rest.
     #[arg(long, value_name = "LAT,LON,H", value_parser = parse_position, allow_hyphen_values = true)]
     pub position: Option<GeoPosition>,
-    /// Fixed rotation of the IMU's axes in the body whose attitude the log gives, as
-    /// ROLL,PITCH,YAW in degrees (3-2-1 sequence), e.g. 0,0,90 for an IMU turned to the right.
+    /// Rotation of the IMU's axes in the body whose attitude the log gives, as ROLL,PITCH,YAW
+    /// in degrees (3-2-1 sequence) between FRD axes (x forward, y right, z down), e.g. 0,0,90 for
+    /// an IMU turned to the right.
     #[arg(long, value_name = "ROLL,PITCH,YAW", value_parser = parse_mounting, allow_hyphen_values = true)]
     pub mounting: Option<Rotation<Body, Body>>,
+    /// The same rotation as ROS gives it: roll, pitch, yaw (degrees) of the IMU's frame in the
+    /// body's (imu_link in base_link, REP-103 axes x forward, y left, z up), as `ros2 run tf2_ros
+    /// tf2_echo base_link imu_link` prints them. A ROS mount of (30, -20, 75) is
+    /// --mounting-ros=30,-20,75, the same as --mounting=30,20,-75.
+    #[arg(long, value_name = "ROLL,PITCH,YAW", value_parser = parse_mounting, allow_hyphen_values = true, conflicts_with = "mounting")]
+    pub mounting_ros: Option<Rotation<Body, Body>>,
     /// Without an attitude source: level platform aligned with NED, or along the ground track.
     #[arg(long, default_value = "ned", value_parser = named(platform_help))]
     pub platform: Platform,
@@ -256,7 +264,11 @@ impl ReplayArgs {
         let mut o = ReplayOptions::new(self.log.clone());
         o.overrides = self.input.overrides();
         o.position = self.position;
-        o.mounting = self.mounting.unwrap_or_else(Rotation::identity);
+        o.mounting = match (self.mounting, self.mounting_ros) {
+            (Some(m), _) => m,
+            (None, Some(ros)) => mounting::from_ros(&ros),
+            (None, None) => Rotation::identity(),
+        };
         o.platform = self.platform;
         o.nav = NavOptions {
             half_window_ns: ns("window", self.window / 2.0)?,

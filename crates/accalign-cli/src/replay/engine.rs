@@ -8,6 +8,7 @@ use accalign_core::compensate::{Compensated, Compensator};
 use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation};
 use accalign_core::gravity::{GravityCache, MGAL_MPS2};
 use accalign_core::motion::NavState;
+use accalign_core::mounting::MountingFit;
 use accalign_core::vertical::horizontal_specific_force_mps2;
 
 use super::estimator::{Estimator, FinalEstimate};
@@ -152,6 +153,8 @@ pub struct EngineResult {
     pub sensor_axes: Axes,
     /// First and last IMU time compensated (ns).
     pub span_ns: Option<(TimeNs, TimeNs)>,
+    /// Measured against expected specific force, for the mounting check (theory §13).
+    pub mounting_fit: MountingFit,
 }
 
 /// The engine's state between stream items.
@@ -426,6 +429,7 @@ impl<'a> Engine<'a> {
         self.result.imu_compensated += 1;
         self.result.norm_sums.0 += f.norm();
         self.result.norm_sums.1 += expected.norm();
+        self.result.mounting_fit.push(&f, &expected);
         let d = out.d_terms;
         for (s, x) in self
             .result

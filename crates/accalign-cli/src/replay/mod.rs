@@ -11,6 +11,7 @@ pub mod engine;
 pub mod estimator;
 pub mod file;
 pub mod method;
+pub mod mounting;
 pub mod nav;
 pub mod output;
 pub mod records;
@@ -199,6 +200,13 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
             opts.input.display(),
             summary::rejection_text(&summary::rejection_counts(&engine.result.rejected))
         )));
+    }
+    if let mounting::Verdict::Wrong(why) = mounting::check(
+        &opts.mounting,
+        &engine.result.mounting_fit,
+        engine.result.sensor_axes,
+    ) {
+        return Err(Error::data(format!("{}: {why}", opts.input.display())));
     }
     let estimate = engine.finish_estimate(method);
     summary::Summary::build(

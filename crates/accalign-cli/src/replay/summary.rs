@@ -17,6 +17,7 @@ use serde::Serialize;
 use super::ReplayOptions;
 use super::engine::{EngineResult, Rejected, TermStats, scale_mismatch};
 use super::estimator::{FinalEstimate, GyroStates};
+use super::mounting::{self, Verdict};
 use super::records::in_sensor_axes;
 use crate::error::Result;
 use crate::input::{LogInfo, RoleChoice, Roles, StreamStats};
@@ -548,6 +549,9 @@ fn physics_warnings(
     est: &AlignmentEstimate,
 ) -> Vec<String> {
     let mut w = Vec::new();
+    if let Verdict::Poor(why) = mounting::check(&opts.mounting, &r.mounting_fit, r.sensor_axes) {
+        w.push(why);
+    }
     if let Some(m) = scale_mismatch(r)
         && m.abs() > 0.02
     {

@@ -189,3 +189,41 @@ pub fn resting_imu(channel: usize, t0_ns: u64, n: u64, g: f64) -> Vec<(usize, u6
         })
         .collect()
 }
+
+/// `log` copied to `out` (indexed, zstd) with every message's bytes replaced by
+/// `edit(topic, log_time, data)`; channels, schemas, sequences and times kept.
+pub fn rewrite_log(log: &Path, out: &Path, mut edit: impl FnMut(&str, u64, &[u8]) -> Vec<u8>) {
+    let data = std::fs::read(log).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
+    let file = File::create(out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
+    let mut w = indexed_options()
+        .create(BufWriter::new(file))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut ids = std::collections::HashMap::new();
+    for m in mcap::MessageStream::new(&data).unwrap_or_else(|e| panic!("{e}")) {
+        let m = m.unwrap_or_else(|e| panic!("{e}"));
+        let id = *ids.entry(m.channel.id).or_insert_with(|| {
+            let schema = match m.channel.schema.as_ref() {
+                Some(s) => w.add_schema(&s.name, &s.encoding, &s.data),
+                None => Ok(0),
+            }
+            .unwrap_or_else(|e| panic!("{e}"));
+            w.add_channel(
+                schema,
+                &m.channel.topic,
+                &m.channel.message_encoding,
+                &m.channel.metadata,
+            )
+            .unwrap_or_else(|e| panic!("{e}"))
+        });
+        let payload = edit(&m.channel.topic, m.log_time, &m.data);
+        let header = MessageHeader {
+            channel_id: id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        w.write_to_known_channel(&header, &payload)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    w.finish().unwrap_or_else(|e| panic!("{e}"));
+}

@@ -1,0 +1,164 @@
+//! The mounting check and the mounting flags on the real Jackal log with its IMU messages
+//! rotated (conventions §4 "Mounting", theory §13): every one of the 24 axis-aligned rotations
+//! and three arbitrary ones is refused with exit 65 naming the mounting that fits, and with that
+//! mounting given the estimate is the unrotated one in the rotated axes.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
+
+mod common;
+
+use std::path::Path;
+
+use accalign_cli::msg::ros::{Imu, Quaternion, RosMessage, Vector3};
+use accalign_cli::replay::mounting::{from_ros, to_ros};
+use accalign_cli::replay::summary::Summary;
+use accalign_cli::replay::{Discard, ReplayOptions, fixed_position, replay};
+use accalign_core::frames::{Body, RollPitchYaw, Rotation};
+use accalign_core::mounting::axis_aligned_rotations;
+use nalgebra::{Matrix3, UnitQuaternion, Vector3 as V3};
+
+const ARBITRARY_ROS_DEG: [[f64; 3]; 3] = [
+    [30.0, -20.0, 75.0],
+    [-120.0, 45.0, 10.0],
+    [170.0, -60.0, -100.0],
+];
+
+fn v3(v: &Vector3) -> V3<f64> {
+    V3::new(v.x, v.y, v.z)
+}
+
+fn ros_v3(v: V3<f64>) -> Vector3 {
+    Vector3 {
+        x: v.x,
+        y: v.y,
+        z: v.z,
+    }
+}
+
+/// The Jackal log as an IMU mounted with `m` (imu_link in base_link, FLU) would record it:
+/// vectors `mᵀ v`, orientation `q m`.
+fn rotated_jackal(m: &Matrix3<f64>, out: &Path) {
+    let q_m = UnitQuaternion::from_matrix(m);
+    common::rewrite_log(&common::jackal(), out, |topic, _, data| {
+        if topic != "/imu/data" {
+            return data.to_vec();
+        }
+        let mut imu = Imu::decode(data).unwrap();
+        imu.linear_acceleration = ros_v3(m.transpose() * v3(&imu.linear_acceleration));
+        imu.angular_velocity = ros_v3(m.transpose() * v3(&imu.angular_velocity));
+        let o = imu.orientation;
+        let q =
+            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z)) * q_m;
+        imu.orientation = Quaternion {
+            x: q.i,
+            y: q.j,
+            z: q.k,
+            w: q.w,
+        };
+        imu.encode().unwrap()
+    });
+}
+
+fn options(log: &Path, mounting: Rotation<Body, Body>) -> ReplayOptions {
+    let mut o = ReplayOptions::new(log.to_owned());
+    o.progress = false;
+    o.copy_input = false;
+    o.position = Some(fixed_position(42.36, -71.06, 10.0).unwrap());
+    o.mounting = mounting;
+    // Wide bounds: the Jackal's y bias (≈ −1.27 m/s²) lies beyond the default box.
+    o.bounds.max_bias_mps2 = 5.0;
+    o.bounds.max_misalignment_rad = 20f64.to_radians();
+    o
+}
+
+/// `--mounting-ros=R,P,Y` named in `message` (the first one), as a rotation matrix.
+fn named_ros_mounting(message: &str) -> Matrix3<f64> {
+    let at = message.find("--mounting-ros=").unwrap() + "--mounting-ros=".len();
+    let text: String = message[at..]
+        .chars()
+        .take_while(|c| c.is_ascii_digit() || matches!(c, '-' | '.' | ','))
+        .collect();
+    let a: Vec<f64> = text.split(',').map(|x| x.parse().unwrap()).collect();
+    let r =
+        Rotation::<Body, Body>::from_roll_pitch_yaw(RollPitchYaw::from_degrees(a[0], a[1], a[2]));
+    *r.matrix()
+}
+
+fn angle(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    (((a * b.transpose()).trace() - 1.0) / 2.0)
+        .clamp(-1.0, 1.0)
+        .acos()
+}
+
+fn ros_rotation(deg: [f64; 3]) -> Matrix3<f64> {
+    *Rotation::<Body, Body>::from_roll_pitch_yaw(RollPitchYaw::from_degrees(deg[0], deg[1], deg[2]))
+        .matrix()
+}
+
+/// The estimate's vectors (message axes, FLU) mapped by `m` back into the unrotated axes.
+fn unrotated(s: &Summary, m: &Matrix3<f64>) -> Vec<V3<f64>> {
+    let e = &s.estimate;
+    let mut out = vec![m * V3::from(e.bias_mps2), m * V3::from(e.misalignment_rad)];
+    if let Some(g) = e.gyro_bias_radps {
+        out.push(m * V3::from(g));
+    }
+    out
+}
+
+#[test]
+fn every_rotated_jackal_is_refused_naming_the_mounting_and_fits_with_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = replay(
+        &options(&common::jackal(), Rotation::identity()),
+        &mut Discard,
+    )
+    .unwrap();
+    let want = unrotated(&reference, &Matrix3::identity());
+    let mut no_gyros = options(&common::jackal(), Rotation::identity());
+    no_gyros.gyros = false;
+    let want_no_gyros = unrotated(
+        &replay(&no_gyros, &mut Discard).unwrap(),
+        &Matrix3::identity(),
+    );
+    let rotations: Vec<(Matrix3<f64>, bool)> = axis_aligned_rotations()
+        .into_iter()
+        .skip(1)
+        .map(|m| (m, true))
+        .chain(ARBITRARY_ROS_DEG.map(|d| (ros_rotation(d), false)))
+        .collect();
+    assert_eq!(rotations.len(), 26);
+    for (k, (m, axis_aligned)) in rotations.iter().enumerate() {
+        let log = dir.path().join(format!("rotated{k}.mcap"));
+        rotated_jackal(m, &log);
+        let e = replay(&options(&log, Rotation::identity()), &mut Discard).unwrap_err();
+        assert_eq!(e.exit_code(), 65, "{e}");
+        let named = named_ros_mounting(e.message());
+        if *axis_aligned {
+            assert!(angle(&named, m) < 1e-9, "rotation {k}: {e}");
+        } else {
+            // The fitted mounting within the Jackal's own disagreement of tilt (5.5°) and of
+            // heading (11°, several degrees more when rotated: its odometry sees heading
+            // poorly), and the axis-aligned mounting named the one nearest to it.
+            let fitted = named_ros_mounting(&e.message()[e.message().find("fitted").unwrap()..]);
+            assert!(angle(&fitted, m).to_degrees() < 20.0, "rotation {k}: {e}");
+            let nearest = axis_aligned_rotations()
+                .into_iter()
+                .min_by(|a, b| angle(a, &fitted).total_cmp(&angle(b, &fitted)))
+                .unwrap();
+            assert!(angle(&named, &nearest) < 1e-9, "rotation {k}: {e}");
+        }
+        let mounting = from_ros(&Rotation::from_matrix_unchecked(*m));
+        assert!((to_ros(&mounting).matrix() - m).abs().max() < 1e-12);
+        // With the gyros the joint estimate's observability test works per state of the IMU's
+        // axes, so only an axis-aligned rotation leaves it exactly unchanged; specific force
+        // alone is the same estimate in any axes.
+        let mut opts = options(&log, mounting);
+        opts.gyros = *axis_aligned;
+        let s = replay(&opts, &mut Discard).unwrap();
+        let got = unrotated(&s, m);
+        let want = if *axis_aligned { &want } else { &want_no_gyros };
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(want) {
+            assert!((g - w).abs().max() < 1e-4, "rotation {k}: {g:?} vs {w:?}");
+        }
+    }
+}
