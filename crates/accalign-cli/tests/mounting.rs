@@ -9,7 +9,7 @@ mod common;
 use std::path::Path;
 
 use accalign_cli::msg::ros::{Imu, Quaternion, RosMessage, Vector3};
-use accalign_cli::replay::mounting::{from_ros, to_ros};
+use accalign_cli::replay::mounting::{MountingSource, from_ros, to_ros};
 use accalign_cli::replay::summary::Summary;
 use accalign_cli::replay::{Discard, ReplayOptions, fixed_position, replay};
 use accalign_core::frames::{Body, RollPitchYaw, Rotation};
@@ -34,11 +34,11 @@ fn ros_v3(v: V3<f64>) -> Vector3 {
     }
 }
 
-/// The Jackal log as an IMU mounted with `m` (imu_link in base_link, FLU) would record it:
-/// vectors `mᵀ v`, orientation `q m`.
-fn rotated_jackal(m: &Matrix3<f64>, out: &Path) {
+/// `log` as an IMU mounted with `m` (imu_link in base_link, FLU) would record it: vectors
+/// `mᵀ v`, orientation `q m`.
+fn rotate_imu(log: &Path, m: &Matrix3<f64>, out: &Path) {
     let q_m = UnitQuaternion::from_matrix(m);
-    common::rewrite_log(&common::jackal(), out, |topic, _, data| {
+    common::rewrite_log(log, out, |topic, _, data| {
         if topic != "/imu/data" {
             return data.to_vec();
         }
@@ -128,7 +128,7 @@ fn every_rotated_jackal_is_refused_naming_the_mounting_and_fits_with_it() {
     assert_eq!(rotations.len(), 26);
     for (k, (m, axis_aligned)) in rotations.iter().enumerate() {
         let log = dir.path().join(format!("rotated{k}.mcap"));
-        rotated_jackal(m, &log);
+        rotate_imu(&common::jackal(), m, &log);
         let e = replay(&options(&log, Rotation::identity()), &mut Discard).unwrap_err();
         assert_eq!(e.exit_code(), 65, "{e}");
         let named = named_ros_mounting(e.message());
@@ -159,6 +159,86 @@ fn every_rotated_jackal_is_refused_naming_the_mounting_and_fits_with_it() {
         assert_eq!(got.len(), want.len());
         for (g, w) in got.iter().zip(want) {
             assert!((g - w).abs().max() < 1e-4, "rotation {k}: {g:?} vs {w:?}");
+        }
+    }
+}
+
+/// The mounting `--mounting auto` finds for `log`, as a matrix, and its 1-sigma (deg).
+fn auto_mounting(log: &Path) -> (Matrix3<f64>, [f64; 3]) {
+    let mut o = options(log, Rotation::identity());
+    o.mounting_source = MountingSource::Auto;
+    let s = replay(&o, &mut Discard).unwrap();
+    assert_eq!(s.mounting.source, "auto");
+    let [r, p, y] = s.mounting.roll_pitch_yaw_deg;
+    let m = Rotation::<Body, Body>::from_roll_pitch_yaw(RollPitchYaw::from_degrees(r, p, y));
+    (*m.matrix(), s.mounting.sigma_deg.unwrap())
+}
+
+/// The angle (deg) between two rotations, from their difference (precise near zero).
+fn angle_deg(a: &Matrix3<f64>, b: &Matrix3<f64>) -> f64 {
+    let d = a * b.transpose();
+    let v = V3::new(
+        d[(2, 1)] - d[(1, 2)],
+        d[(0, 2)] - d[(2, 0)],
+        d[(1, 0)] - d[(0, 1)],
+    );
+    (v.norm() / 2.0).atan2((d.trace() - 1.0) / 2.0).to_degrees()
+}
+
+#[test]
+fn mounting_auto_finds_the_rotation_of_a_rotated_log() {
+    let dir = tempfile::tempdir().unwrap();
+    // The Jackal: whatever its IMU's own mounting, the rotated log's is that one turned by m.
+    let (jackal, jackal_sigma) = auto_mounting(&common::jackal());
+    assert!(
+        jackal_sigma.iter().all(|s| s.is_finite()),
+        "{jackal_sigma:?}"
+    );
+    // A simulated drive with roll swings: the truth is the small-angle μ, f = (I + [μ×]) f_true,
+    // i.e. the mounting exp(−[μ×]) in FRD.
+    let (drive, truth) = common::simulate(dir.path(), "vehicle_transfer.toml", 4);
+    let [x, y, z] = common::f3(&truth["accelerometer"]["misalignment_rad"]); // FLU
+    let mu = [x, -y, -z];
+    let mu_mounting = *Rotation::<Body, Body>::from_matrix_unchecked(
+        *nalgebra::Rotation3::from_scaled_axis(-V3::from(mu)).matrix(),
+    )
+    .matrix();
+    // The coarse mounting, then the fine estimate on top: the horizontal bias (2 mg here) shows in
+    // the coarse tilt (0.1°), the joint estimate separates them.
+    let (found, sigma) = auto_mounting(&drive);
+    assert!(
+        angle_deg(&found, &mu_mounting) < 0.3,
+        "{found:?} vs {mu_mounting:?} (σ {sigma:?})"
+    );
+    let mut o = options(&drive, Rotation::identity());
+    o.mounting_source = MountingSource::Auto;
+    let s = replay(&o, &mut Discard).unwrap();
+    let [x, y, z] = s.estimate.misalignment_rad; // FLU
+    let fine = *nalgebra::Rotation3::from_scaled_axis(-V3::new(x, -y, -z)).matrix();
+    let total = found * fine;
+    assert!(
+        angle_deg(&total, &mu_mounting) < 0.1,
+        "{total:?} vs {mu_mounting:?}"
+    );
+    for (k, deg) in [[90.0, 0.0, 0.0], [0.0, 180.0, 90.0], ARBITRARY_ROS_DEG[0]]
+        .iter()
+        .enumerate()
+    {
+        let m_ros = ros_rotation(*deg);
+        let m = *from_ros(&Rotation::from_matrix_unchecked(m_ros)).matrix();
+        for (name, log, base) in [
+            ("jackal", common::jackal(), jackal),
+            ("drive", drive.clone(), found),
+        ] {
+            let rotated = dir.path().join(format!("{name}{k}.mcap"));
+            rotate_imu(&log, &m_ros, &rotated);
+            let (got, sigma) = auto_mounting(&rotated);
+            // Equal but for the tie-breaking identity pairs of the fit (1e-9 of its weight).
+            let want = base * m;
+            assert!(
+                angle_deg(&got, &want) < 1e-4,
+                "{name} {deg:?}: {got:?} vs {want:?} (σ {sigma:?})"
+            );
         }
     }
 }

@@ -5,6 +5,8 @@
 
 mod common;
 
+use common::{f3, scenario, simulate};
+
 use std::path::{Path, PathBuf};
 
 use accalign_cli::msg::ros::{Imu, QuaternionStamped, RosMessage};
@@ -14,26 +16,6 @@ use accalign_cli::simulate::writer::Format;
 use accalign_cli::simulate::{self, Files, Source};
 use serde_json::Value;
 
-fn scenario(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../data/scenarios")
-        .join(name)
-}
-
-/// Simulates `name` with `seed` into `dir`; returns the log and its truth.
-fn simulate(dir: &Path, name: &str, seed: u64) -> (PathBuf, Value) {
-    let mut source = Source::from_file(&scenario(name)).unwrap();
-    source.scenario.seed = seed;
-    let log = dir.join(format!("{name}.{seed}.mcap"));
-    let files = Files {
-        log: log.clone(),
-        truth: simulate::default_truth_path(&log),
-        force: true,
-    };
-    let truth = simulate::run(&source, Format::Ros2, Some(&files), false, &mut ()).unwrap();
-    (log, serde_json::to_value(truth).unwrap())
-}
-
 fn run(log: &Path, edit: impl FnOnce(&mut ReplayOptions)) -> Value {
     let mut opts = ReplayOptions::new(log.to_owned());
     opts.progress = false;
@@ -41,10 +23,6 @@ fn run(log: &Path, edit: impl FnOnce(&mut ReplayOptions)) -> Value {
     edit(&mut opts);
     let s: Summary = replay(&opts, &mut Discard).unwrap();
     serde_json::to_value(s).unwrap()
-}
-
-fn f3(v: &Value) -> [f64; 3] {
-    core::array::from_fn(|i| v[i].as_f64().unwrap())
 }
 
 fn sigma3(v: &Value) -> [f64; 3] {

@@ -16,6 +16,7 @@ use std::time::Duration;
 
 use accalign_cli::input::RoleOverrides;
 use accalign_cli::replay::arrays::ArraySink;
+use accalign_cli::replay::mounting::MountingSource;
 use accalign_cli::replay::{
     NavOptions, ReplayOptions, fixed_position, mounting_from_degrees, run_to_file, seconds_ns,
 };
@@ -170,7 +171,8 @@ fn replay_arrays<'py>(py: Python<'py>, sink: ArraySink) -> PyResult<Bound<'py, P
     fix_topic=None, velocity_topic=None, attitude_topic=None, platform="ned", window_s=2.0,
     gap_limit_s=1.0, max_bias=0.5, max_misalignment_deg=5.0, scale_factors=false,
     mounting_deg=None, alignment_period_s=1.0, gravity_model="closed_form", d_model="exact",
-    gyros=true, max_time_offset_s=0.5, lever_arm_m=None, estimate_lever_arm=false
+    gyros=true, max_time_offset_s=0.5, lever_arm_m=None, estimate_lever_arm=false,
+    mounting_auto=false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn replay<'py>(
@@ -198,6 +200,7 @@ pub fn replay<'py>(
     max_time_offset_s: f64,
     lever_arm_m: Option<(f64, f64, f64)>,
     estimate_lever_arm: bool,
+    mounting_auto: bool,
 ) -> PyResult<(Bound<'py, PyDict>, String)> {
     let mut opts = ReplayOptions::new(path);
     opts.overrides = RoleOverrides {
@@ -212,6 +215,10 @@ pub fn replay<'py>(
         .map_err(|e| invalid("position", e))?;
     if let Some((r, p, y)) = mounting_deg {
         opts.mounting = mounting_from_degrees(r, p, y).map_err(|e| invalid("mounting_deg", e))?;
+        opts.mounting_source = MountingSource::Flag;
+    }
+    if mounting_auto {
+        opts.mounting_source = MountingSource::Auto;
     }
     opts.platform = named("platform", platform)?;
     opts.nav = NavOptions {

@@ -12,7 +12,7 @@ use crate::cli::{Format, InputArgs, named, parse_position, parse_positive_second
 use crate::error::{Error, Result, write_stdout};
 use crate::msg::sample::GeoPosition;
 use crate::output::AtomicOutput;
-use crate::replay::mounting;
+use crate::replay::mounting::{self, MountingSource};
 use crate::replay::output::{OutputChannel, OutputCompression, OutputOptions, RecordEncoding};
 use crate::replay::summary::Summary;
 use crate::replay::{
@@ -158,9 +158,12 @@ pub struct ReplayArgs {
     pub position: Option<GeoPosition>,
     /// Rotation of the IMU's axes in the body whose attitude the log gives, as ROLL,PITCH,YAW
     /// in degrees (3-2-1 sequence) between FRD axes (x forward, y right, z down), e.g. 0,0,90 for
-    /// an IMU turned to the right.
-    #[arg(long, value_name = "ROLL,PITCH,YAW", value_parser = parse_mounting, allow_hyphen_values = true)]
-    pub mounting: Option<Rotation<Body, Body>>,
+    /// an IMU turned to the right; or `auto`: found from the data by a first pass (gravity for
+    /// the tilt, horizontal accelerations for the heading) and reported with its 1-sigma. The
+    /// replay refuses (exit 65) a mounting that disagrees with the data by more than 10° of tilt
+    /// or 45° of heading, naming one that fits.
+    #[arg(long, value_name = "ROLL,PITCH,YAW|auto", value_parser = parse_mounting_flag, allow_hyphen_values = true)]
+    pub mounting: Option<MountingFlag>,
     /// The same rotation as ROS gives it: roll, pitch, yaw (degrees) of the IMU's frame in the
     /// body's (imu_link in base_link, REP-103 axes x forward, y left, z up), as `ros2 run tf2_ros
     /// tf2_echo base_link imu_link` prints them. A ROS mount of (30, -20, 75) is
@@ -250,6 +253,23 @@ fn parse_triple(s: &str, what: &str) -> std::result::Result<[f64; 3], String> {
     <[f64; 3]>::try_from(v).map_err(|_| format!("expected three numbers {what}, got '{s}'"))
 }
 
+/// The value of `--mounting`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MountingFlag {
+    /// `auto`: fitted to the data.
+    Auto,
+    /// Given angles.
+    Angles(Rotation<Body, Body>),
+}
+
+/// Parses `auto` or `ROLL,PITCH,YAW` in degrees.
+pub fn parse_mounting_flag(s: &str) -> std::result::Result<MountingFlag, String> {
+    if s.trim() == "auto" {
+        return Ok(MountingFlag::Auto);
+    }
+    parse_mounting(s).map(MountingFlag::Angles)
+}
+
 /// Parses `ROLL,PITCH,YAW` in degrees.
 pub fn parse_mounting(s: &str) -> std::result::Result<Rotation<Body, Body>, String> {
     let [r, p, y] = parse_triple(s, "ROLL,PITCH,YAW in degrees")?;
@@ -264,10 +284,11 @@ impl ReplayArgs {
         let mut o = ReplayOptions::new(self.log.clone());
         o.overrides = self.input.overrides();
         o.position = self.position;
-        o.mounting = match (self.mounting, self.mounting_ros) {
-            (Some(m), _) => m,
-            (None, Some(ros)) => mounting::from_ros(&ros),
-            (None, None) => Rotation::identity(),
+        (o.mounting, o.mounting_source) = match (self.mounting, self.mounting_ros) {
+            (Some(MountingFlag::Angles(m)), _) => (m, MountingSource::Flag),
+            (Some(MountingFlag::Auto), _) => (Rotation::identity(), MountingSource::Auto),
+            (None, Some(ros)) => (mounting::from_ros(&ros), MountingSource::Flag),
+            (None, None) => (Rotation::identity(), MountingSource::Identity),
         };
         o.platform = self.platform;
         o.nav = NavOptions {

@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, VecDeque};
 
 use accalign_core::alignment::AlignmentEstimate;
 use accalign_core::compensate::{Compensated, Compensator};
-use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation};
+use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::gravity::{GravityCache, MGAL_MPS2};
 use accalign_core::motion::NavState;
 use accalign_core::mounting::MountingFit;
@@ -155,7 +155,15 @@ pub struct EngineResult {
     pub span_ns: Option<(TimeNs, TimeNs)>,
     /// Measured against expected specific force, for the mounting check (theory §13).
     pub mounting_fit: MountingFit,
+    /// The same in batches of [`MOUNTING_BATCH_NS`] of IMU time, for the scatter of
+    /// `--mounting auto`.
+    pub mounting_batches: Vec<MountingFit>,
 }
+
+/// Length of a batch of [`EngineResult::mounting_batches`] (ns of IMU time).
+pub const MOUNTING_BATCH_NS: u64 = 10_000_000_000;
+/// Most mounting batches kept (11 hours; later samples join the last).
+const MAX_MOUNTING_BATCHES: usize = 4096;
 
 /// The engine's state between stream items.
 pub struct Engine<'a> {
@@ -311,6 +319,19 @@ impl<'a> Engine<'a> {
         }
     }
 
+    /// Adds a sample to the mounting batch of its time (a new batch every
+    /// [`MOUNTING_BATCH_NS`] from the first sample).
+    fn push_mounting_batch(&mut self, t: TimeNs, f: &Vector<Body>, expected: &Vector<Body>) {
+        let start = self.result.span_ns.map_or(t, |(first, _)| first);
+        let k =
+            ((t.saturating_sub(start) / MOUNTING_BATCH_NS) as usize).min(MAX_MOUNTING_BATCHES - 1);
+        let batches = &mut self.result.mounting_batches;
+        while batches.len() <= k {
+            batches.push(MountingFit::default());
+        }
+        batches[k].push(f, expected);
+    }
+
     fn drain(&mut self, sink: &mut dyn Sink) -> Result<()> {
         while let Some((imu, _)) = self.pending.front() {
             let t = imu.time.time_ns.saturating_add_signed(-self.time_shift_ns);
@@ -430,6 +451,7 @@ impl<'a> Engine<'a> {
         self.result.norm_sums.0 += f.norm();
         self.result.norm_sums.1 += expected.norm();
         self.result.mounting_fit.push(&f, &expected);
+        self.push_mounting_batch(t, &f, &expected);
         let d = out.d_terms;
         for (s, x) in self
             .result

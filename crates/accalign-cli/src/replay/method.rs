@@ -38,7 +38,7 @@ pub struct Choice {
 }
 
 impl Choice {
-    fn specific_force(reason: &str, warnings: Vec<String>) -> Self {
+    pub(crate) fn specific_force(reason: &str, warnings: Vec<String>) -> Self {
         Self {
             method: Method::SpecificForce(reason.into()),
             reason: reason.into(),

@@ -132,6 +132,9 @@ pub struct ReplayOptions {
     pub estimate_lever_arm: bool,
     /// The output file's channels, record encoding and compression (when one is written).
     pub output: output::OutputOptions,
+    /// Where `mounting` comes from; with [`mounting::MountingSource::Auto`] it is the nominal
+    /// mounting that a first pass over the log corrects (theory §13).
+    pub mounting_source: mounting::MountingSource,
 }
 
 impl ReplayOptions {
@@ -163,6 +166,7 @@ impl ReplayOptions {
             lever_arm_m: [0.0; 3],
             estimate_lever_arm: false,
             output: output::OutputOptions::default(),
+            mounting_source: mounting::MountingSource::Identity,
         }
     }
 }
@@ -171,6 +175,8 @@ impl ReplayOptions {
 pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summary> {
     let input = Input::open(&opts.input, InputOptions::default())?;
     let roles = Roles::detect(input.info(), &opts.overrides)?;
+    let (resolved, report) = resolve_mounting(opts, &input, &roles)?;
+    let opts = &resolved;
     let scope = if opts.copy_input {
         Scope::AllChannels
     } else {
@@ -217,6 +223,42 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
         &engine.result,
         &estimate,
     )
+    .map(|s| s.with_mounting(report))
+}
+
+/// The options with the mounting to use, and its report: with `--mounting auto` a first pass
+/// over the role channels (specific force alone, nothing written) fits the mounting to the
+/// data (theory §13).
+fn resolve_mounting(
+    opts: &ReplayOptions,
+    input: &Input,
+    roles: &Roles,
+) -> Result<(ReplayOptions, mounting::MountingReport)> {
+    let mut resolved = opts.clone();
+    if opts.mounting_source != mounting::MountingSource::Auto {
+        let report = mounting::MountingReport::new(opts.mounting_source, &opts.mounting, None);
+        return Ok((resolved, report));
+    }
+    resolved.gyros = false;
+    let choice = method::Choice::specific_force("the mounting pass", vec![]);
+    let mut engine = Engine::new(&resolved, roles, &choice)?;
+    for item in input.stream(roles, Scope::RoleChannels)? {
+        crate::interrupt::check()?;
+        engine.push(item?, &mut Discard)?;
+    }
+    engine.finish(&mut Discard)?;
+    let r = &engine.result;
+    let Some((found, sigma)) = mounting::auto(&opts.mounting, &r.mounting_fit, &r.mounting_batches)
+    else {
+        return Err(Error::data(format!(
+            "{}: --mounting auto: no IMU sample could be compensated to fit the mounting",
+            opts.input.display()
+        )));
+    };
+    resolved.gyros = opts.gyros;
+    resolved.mounting = found;
+    let report = mounting::MountingReport::new(opts.mounting_source, &found, Some(sigma));
+    Ok((resolved, report))
 }
 
 fn check_non_finite(opts: &ReplayOptions, r: &EngineResult) -> Result<()> {

@@ -9,6 +9,8 @@
 
 use accalign_core::frames::{Body, Rotation, Vector};
 use accalign_core::mounting::MountingFit;
+use accalign_core::transfer::vector_from_rotation;
+use serde::Serialize;
 
 use super::records::in_sensor_axes;
 use crate::msg::json::Axes;
@@ -26,6 +28,105 @@ pub const WRONG_HEADING_DEG: f64 = 45.0;
 pub const POOR_HEADING_DEG: f64 = 10.0;
 /// A heading disagreement counts only when it is this many white-noise sigmas.
 const HEADING_SIGMAS: f64 = 5.0;
+
+/// Where the mounting of a replay comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MountingSource {
+    /// None given: the IMU's axes are the body's.
+    #[default]
+    Identity,
+    /// `--mounting` or `--mounting-ros` (Python `mounting_deg`).
+    Flag,
+    /// `--mounting auto`: found from the data by a first pass (theory §13).
+    Auto,
+}
+
+impl MountingSource {
+    /// `identity`, `flag` or `auto`, as the summary names it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MountingSource::Identity => "identity",
+            MountingSource::Flag => "flag",
+            MountingSource::Auto => "auto",
+        }
+    }
+}
+
+/// The mounting a replay used, for the summary.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MountingReport {
+    /// `identity`, `flag` or `auto`.
+    pub source: &'static str,
+    /// Roll, pitch, yaw (deg) of `C_imu^body` between FRD axes (`--mounting`).
+    pub roll_pitch_yaw_deg: [f64; 3],
+    /// The same as ROS gives it, FLU axes (`--mounting-ros`).
+    pub ros_roll_pitch_yaw_deg: [f64; 3],
+    /// With `auto`: 1-sigma of the small rotation about each IMU axis (FRD, deg), the white one
+    /// scaled by the scatter of 10 s batches; infinite about an unseen axis.
+    pub sigma_deg: Option<[f64; 3]>,
+}
+
+impl MountingReport {
+    /// The report of `mounting` from `source`, with `sigma_rad` for a fitted one.
+    pub fn new(
+        source: MountingSource,
+        mounting: &Rotation<Body, Body>,
+        sigma_rad: Option<[f64; 3]>,
+    ) -> Self {
+        let deg = |m: &Rotation<Body, Body>| {
+            let a = m.roll_pitch_yaw();
+            [a.roll_rad, a.pitch_rad, a.yaw_rad].map(f64::to_degrees)
+        };
+        Self {
+            source: source.name(),
+            roll_pitch_yaw_deg: deg(mounting),
+            ros_roll_pitch_yaw_deg: deg(&to_ros(mounting)),
+            sigma_deg: sigma_rad.map(|s| s.map(f64::to_degrees)),
+        }
+    }
+}
+
+/// The mounting `--mounting auto` finds: the fit of `whole` applied to the nominal `mounting`,
+/// and its 1-sigma (rad, about the nominal sensor axes): the white one, scaled up by the scatter
+/// of the fits of `batches` (10 s each) beyond their own white 1-sigma — the residuals are
+/// correlated in time. `None` without samples.
+pub fn auto(
+    mounting: &Rotation<Body, Body>,
+    whole: &MountingFit,
+    batches: &[MountingFit],
+) -> Option<(Rotation<Body, Body>, [f64; 3])> {
+    let fit = whole.rotation()?;
+    let r = fit.rotation.matrix();
+    let spread: Vec<(nalgebra::Vector3<f64>, [f64; 3])> = batches
+        .iter()
+        .filter_map(MountingFit::rotation)
+        .map(|b| {
+            let v = vector_from_rotation(&(r.transpose() * b.rotation.matrix()));
+            (v, b.sigma_rad)
+        })
+        .collect();
+    let sigma = core::array::from_fn(|i| {
+        // The scatter of the batches about their weighted mean against their own 1-sigma: the
+        // white 1-sigma scaled by the square root of the reduced χ² when it exceeds 1.
+        let seen: Vec<(f64, f64)> = spread
+            .iter()
+            .filter(|(_, s)| s[i].is_finite() && s[i] > 0.0)
+            .map(|(v, s)| (v[i], 1.0 / (s[i] * s[i])))
+            .collect();
+        if seen.len() < 4 {
+            return fit.sigma_rad[i];
+        }
+        let w: f64 = seen.iter().map(|(_, w)| w).sum();
+        let mean = seen.iter().map(|(v, w)| v * w).sum::<f64>() / w;
+        let chi2 = seen
+            .iter()
+            .map(|(v, w)| w * (v - mean).powi(2))
+            .sum::<f64>()
+            / (seen.len() - 1) as f64;
+        fit.sigma_rad[i] * chi2.max(1.0).sqrt()
+    });
+    Some((corrected(mounting, &fit.rotation), sigma))
+}
 
 /// The outcome of the check.
 #[derive(Clone, Debug, PartialEq)]

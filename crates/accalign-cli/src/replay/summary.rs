@@ -17,7 +17,7 @@ use serde::Serialize;
 use super::ReplayOptions;
 use super::engine::{EngineResult, Rejected, TermStats, scale_mismatch};
 use super::estimator::{FinalEstimate, GyroStates};
-use super::mounting::{self, Verdict};
+use super::mounting::{self, MountingReport, MountingSource, Verdict};
 use super::records::in_sensor_axes;
 use crate::error::Result;
 use crate::input::{LogInfo, RoleChoice, Roles, StreamStats};
@@ -41,6 +41,8 @@ pub struct Summary {
     pub d_terms_mgal: BTreeMap<String, TermSummary>,
     /// Warnings for the user.
     pub warnings: Vec<String>,
+    /// The mounting used and where it came from.
+    pub mounting: MountingReport,
 }
 
 /// The input side.
@@ -309,7 +311,14 @@ impl Summary {
             },
             d_terms_mgal: terms.collect(),
             warnings,
+            mounting: MountingReport::new(MountingSource::Identity, &opts.mounting, None),
         })
+    }
+
+    /// The summary with the mounting report of the replay.
+    pub fn with_mounting(mut self, report: MountingReport) -> Self {
+        self.mounting = report;
+        self
     }
 
     /// The readable table printed on stdout.
@@ -334,6 +343,7 @@ impl Summary {
         ] {
             let _ = writeln!(s, "  {role:<9} {}", t.as_deref().unwrap_or("-"));
         }
+        let _ = writeln!(s, "  mounting  {}", mounting_text(&self.mounting));
         let e = &self.estimate;
         let _ = writeln!(
             s,
@@ -569,4 +579,20 @@ fn physics_warnings(
         w.push("tilt misalignment and horizontal bias cannot be separated: the attitude barely changes in this log".into());
     }
     w
+}
+
+/// `identity`, or the source and angles of a mounting (with their 1-sigma when fitted).
+fn mounting_text(m: &MountingReport) -> String {
+    if m.source == MountingSource::Identity.name() {
+        return m.source.to_owned();
+    }
+    let [r, p, y] = m.roll_pitch_yaw_deg;
+    let [rr, rp, ry] = m.ros_roll_pitch_yaw_deg;
+    let sigma = m
+        .sigma_deg
+        .map_or_else(String::new, |[a, b, c]| format!(" ±{a:.2},{b:.2},{c:.2}"));
+    format!(
+        "{}: {r:.2},{p:.2},{y:.2}°{sigma} (--mounting; ROS {rr:.2},{rp:.2},{ry:.2})",
+        m.source
+    )
 }

@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 
 use accalign_cli::msg::json::{JsonImu, JsonMessage};
 use accalign_cli::msg::ros::{Header, Imu, NavSatFix, NavSatStatus, RosMessage, Time, Vector3};
+use accalign_cli::simulate::writer::Format;
+use accalign_cli::simulate::{self, Files, Source};
 use mcap::records::MessageHeader;
+use serde_json::Value;
 
 /// A file of the repository's real data (`data/real/`, read in place, never copied).
 pub fn real_data(rel: &str) -> PathBuf {
@@ -226,4 +229,30 @@ pub fn rewrite_log(log: &Path, out: &Path, mut edit: impl FnMut(&str, u64, &[u8]
             .unwrap_or_else(|e| panic!("{e}"));
     }
     w.finish().unwrap_or_else(|e| panic!("{e}"));
+}
+
+/// A scenario file of `data/scenarios/`.
+pub fn scenario(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../data/scenarios")
+        .join(name)
+}
+
+/// Simulates `name` with `seed` into `dir`; returns the log and its truth.
+pub fn simulate(dir: &Path, name: &str, seed: u64) -> (PathBuf, Value) {
+    let mut source = Source::from_file(&scenario(name)).unwrap();
+    source.scenario.seed = seed;
+    let log = dir.join(format!("{name}.{seed}.mcap"));
+    let files = Files {
+        log: log.clone(),
+        truth: simulate::default_truth_path(&log),
+        force: true,
+    };
+    let truth = simulate::run(&source, Format::Ros2, Some(&files), false, &mut ()).unwrap();
+    (log, serde_json::to_value(truth).unwrap())
+}
+
+/// A JSON array of three numbers.
+pub fn f3(v: &Value) -> [f64; 3] {
+    core::array::from_fn(|i| v[i].as_f64().unwrap())
 }

@@ -259,6 +259,7 @@ def replay(
     max_time_offset_s: float = 0.5,
     lever_arm_m: Optional[Tuple[float, float, float]] = None,
     estimate_lever_arm: bool = False,
+    mounting_auto: bool = False,
 ) -> Tuple[Dict[str, Any], str]:
     """``accalign replay`` of the log ``path`` with the options of ``ReplayOptions`` by
     keyword (``position`` deg, deg, m; ``window_s``, ``gap_limit_s``, ``alignment_period_s``

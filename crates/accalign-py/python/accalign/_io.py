@@ -137,6 +137,7 @@ def replay(
     max_time_offset_s: float = 0.5,
     lever_arm_m: Optional[Sequence[float]] = None,
     estimate_lever_arm: bool = False,
+    mounting: Optional[str] = None,
 ) -> Dict[str, Any]:
     """Compensates the accelerometer triad of the MCAP log ``path`` for the motion of its base
     and estimates its bias and mounting misalignment — ``accalign replay`` (conventions §4–§5).
@@ -182,7 +183,13 @@ def replay(
         Also estimate the three scale-factor errors (dimensionless).
     mounting_deg : (roll, pitch, yaw), optional
         Fixed rotation of the IMU's axes in the body whose attitude the log gives (degrees,
-        3-2-1 sequence).
+        3-2-1 sequence, FRD axes as ``--mounting``).
+    mounting : {"auto"}, optional
+        ``"auto"``: find the mounting from the data by a first pass (gravity for the tilt,
+        horizontal accelerations for the heading; ``--mounting auto``), reported in
+        ``result["summary"]["mounting"]`` with its 1-sigma. Not with ``mounting_deg``. Whatever
+        the mounting, a replay whose data disagree with it by more than 10° of tilt or 45° of
+        heading raises ``ValueError`` naming one that fits.
     alignment_period_s : float
         Period of the running estimate (s of log time): the rows of ``result["alignment"]``
         and of ``/accalign/alignment``.
@@ -274,9 +281,21 @@ def replay(
         max_time_offset_s=_time_offset("max_time_offset_s", max_time_offset_s),
         lever_arm_m=_triple("lever_arm_m", lever_arm_m, "(x, y, z) in metres"),
         estimate_lever_arm=_flag("estimate_lever_arm", estimate_lever_arm),
+        mounting_auto=_mounting_auto(mounting, mounting_deg),
     )
     arrays["summary"] = json.loads(summary)
     return arrays
+
+
+def _mounting_auto(mounting: Any, mounting_deg: Any) -> bool:
+    """``True`` for ``mounting="auto"``; ``ValueError`` for another value or with ``mounting_deg``."""
+    if mounting is None:
+        return False
+    if mounting != "auto":
+        raise ValueError(f"mounting must be 'auto' or None, got {mounting!r}")
+    if mounting_deg is not None:
+        raise ValueError("mounting='auto' and mounting_deg exclude each other")
+    return True
 
 
 def _scenario(value: Any) -> Tuple[Optional[str], Optional[str]]:
