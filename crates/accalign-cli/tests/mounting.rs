@@ -8,7 +8,9 @@ mod common;
 
 use std::path::Path;
 
-use accalign_cli::msg::ros::{Imu, Quaternion, RosMessage, Vector3};
+use accalign_cli::msg::ros::{
+    Header, Imu, Quaternion, RosMessage, TfMessage, Transform, TransformStamped, Vector3,
+};
 use accalign_cli::replay::mounting::{MountingSource, from_ros, to_ros};
 use accalign_cli::replay::summary::Summary;
 use accalign_cli::replay::{Discard, ReplayOptions, fixed_position, replay};
@@ -37,25 +39,65 @@ fn ros_v3(v: V3<f64>) -> Vector3 {
 /// `log` as an IMU mounted with `m` (imu_link in base_link, FLU) would record it: vectors
 /// `mᵀ v`, orientation `q m`.
 fn rotate_imu(log: &Path, m: &Matrix3<f64>, out: &Path) {
+    rotate_imu_with_tf(log, m, out, None);
+}
+
+/// [`rotate_imu`], with the IMU messages in the frame `imu_link` and, with a `parent`, a
+/// `/tf_static` giving `imu_link` in it.
+fn rotate_imu_with_tf(log: &Path, m: &Matrix3<f64>, out: &Path, parent: Option<&str>) {
+    let tf = parent.is_some();
     let q_m = UnitQuaternion::from_matrix(m);
-    common::rewrite_log(log, out, |topic, _, data| {
-        if topic != "/imu/data" {
-            return data.to_vec();
+    let extra = parent.map(|parent| common::Extra {
+        topic: "/tf_static",
+        schema_name: TfMessage::TYPE_NAME,
+        schema_text: TfMessage::SCHEMA_TEXT,
+        data: TfMessage {
+            transforms: vec![TransformStamped {
+                header: Header {
+                    frame_id: parent.to_owned(),
+                    ..Header::default()
+                },
+                child_frame_id: "imu_link".to_owned(),
+                transform: Transform {
+                    rotation: Quaternion {
+                        x: q_m.i,
+                        y: q_m.j,
+                        z: q_m.k,
+                        w: q_m.w,
+                    },
+                    ..Transform::default()
+                },
+            }],
         }
-        let mut imu = Imu::decode(data).unwrap();
-        imu.linear_acceleration = ros_v3(m.transpose() * v3(&imu.linear_acceleration));
-        imu.angular_velocity = ros_v3(m.transpose() * v3(&imu.angular_velocity));
-        let o = imu.orientation;
-        let q =
-            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z)) * q_m;
-        imu.orientation = Quaternion {
-            x: q.i,
-            y: q.j,
-            z: q.k,
-            w: q.w,
-        };
-        imu.encode().unwrap()
+        .encode()
+        .unwrap(),
     });
+    common::rewrite_log_with(
+        log,
+        out,
+        |topic, _, data| {
+            if topic != "/imu/data" {
+                return data.to_vec();
+            }
+            let mut imu = Imu::decode(data).unwrap();
+            imu.linear_acceleration = ros_v3(m.transpose() * v3(&imu.linear_acceleration));
+            imu.angular_velocity = ros_v3(m.transpose() * v3(&imu.angular_velocity));
+            let o = imu.orientation;
+            let q = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(o.w, o.x, o.y, o.z))
+                * q_m;
+            imu.orientation = Quaternion {
+                x: q.i,
+                y: q.j,
+                z: q.k,
+                w: q.w,
+            };
+            if tf {
+                imu.header.frame_id = "imu_link".to_owned();
+            }
+            imu.encode().unwrap()
+        },
+        extra,
+    );
 }
 
 fn options(log: &Path, mounting: Rotation<Body, Body>) -> ReplayOptions {
@@ -241,4 +283,41 @@ fn mounting_auto_finds_the_rotation_of_a_rotated_log() {
             );
         }
     }
+}
+
+#[test]
+fn a_tf_static_transform_gives_the_mounting_without_a_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    for (k, deg) in [[90.0, 0.0, 0.0], ARBITRARY_ROS_DEG[0]].iter().enumerate() {
+        let m = ros_rotation(*deg);
+        let log = dir.path().join(format!("tf{k}.mcap"));
+        rotate_imu_with_tf(&common::jackal(), &m, &log, Some("base_link"));
+        let mut flagged = options(&log, from_ros(&Rotation::from_matrix_unchecked(m)));
+        flagged.gyros = false;
+        flagged.mounting_source = MountingSource::Flag;
+        let want = replay(&flagged, &mut Discard).unwrap();
+        let mut plain = options(&log, Rotation::identity());
+        plain.gyros = false;
+        let got = replay(&plain, &mut Discard).unwrap();
+        assert_eq!(got.mounting.source, "tf_static");
+        assert_eq!(
+            got.mounting.chain.as_deref(),
+            Some(&["imu_link".to_owned(), "base_link".to_owned()][..])
+        );
+        for (g, w) in unrotated(&got, &m).iter().zip(&unrotated(&want, &m)) {
+            assert!((g - w).abs().max() < 1e-9, "{deg:?}: {g:?} vs {w:?}");
+        }
+    }
+    // A tree that does not reach the body is said, and the mounting stays identity.
+    let log = dir.path().join("tf-miss.mcap");
+    rotate_imu_with_tf(&common::jackal(), &Matrix3::identity(), &log, Some("mast"));
+    let s = replay(&options(&log, Rotation::identity()), &mut Discard).unwrap();
+    assert_eq!(s.mounting.source, "identity");
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("does not connect the IMU's frame imu_link to base_link")),
+        "{:?}",
+        s.warnings
+    );
 }

@@ -29,8 +29,9 @@ mod reorder;
 mod roles;
 mod stats;
 mod stream;
+pub mod tf;
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::fs::File;
 use std::path::Path;
 
@@ -167,7 +168,6 @@ impl Input {
 
     /// A stream over the channels of `scope`, decoding the role channels of `roles`.
     pub fn stream(&self, roles: &Roles, scope: Scope) -> Result<Stream> {
-        let path = &self.info.path;
         let decoders: HashMap<u16, ChannelDecoder> = roles
             .channel_ids()
             .into_iter()
@@ -185,6 +185,20 @@ impl Input {
             })
             .collect();
         let only = (scope == Scope::RoleChannels).then(|| roles.channel_ids());
+        self.open_stream(decoders, only)
+    }
+
+    /// A stream of the raw messages of the channels `ids` only (nothing decoded).
+    pub fn channel_stream(&self, ids: BTreeSet<u16>) -> Result<Stream> {
+        self.open_stream(HashMap::new(), Some(ids))
+    }
+
+    fn open_stream(
+        &self,
+        decoders: HashMap<u16, ChannelDecoder>,
+        only: Option<BTreeSet<u16>>,
+    ) -> Result<Stream> {
+        let path = &self.info.path;
         let source = match &self.summary {
             Some(summary) => {
                 let topics = only.as_ref().map(|ids| {

@@ -310,6 +310,35 @@ pub struct Odometry {
     pub twist: TwistWithCovariance,
 }
 
+/// `geometry_msgs/msg/Transform`: the pose of a child frame in its parent,
+/// `v_parent = R(rotation) v_child + translation`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    /// Origin of the child in the parent (m).
+    pub translation: Vector3,
+    /// Orientation of the child's axes in the parent's.
+    pub rotation: Quaternion,
+}
+
+/// `geometry_msgs/msg/TransformStamped`: `header.frame_id` is the parent, `child_frame_id` the
+/// child.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    /// Stamp and parent frame.
+    pub header: Header,
+    /// Child frame.
+    pub child_frame_id: String,
+    /// The child's pose in the parent.
+    pub transform: Transform,
+}
+
+/// `tf2_msgs/msg/TFMessage`: transforms of a ROS transform tree (`/tf_static`, `/tf`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TfMessage {
+    /// The transforms.
+    pub transforms: Vec<TransformStamped>,
+}
+
 /// Implements [`RosMessage`] for a message struct: its schema name and `ros2msg` text.
 macro_rules! ros_message {
     ($ty:ty, $name:literal, $text:expr) => {
@@ -344,3 +373,4 @@ ros_message!(
     ros2msg::VECTOR3_STAMPED
 );
 ros_message!(Odometry, "nav_msgs/msg/Odometry", ros2msg::ODOMETRY);
+ros_message!(TfMessage, "tf2_msgs/msg/TFMessage", ros2msg::TF_MESSAGE);

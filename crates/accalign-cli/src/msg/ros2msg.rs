@@ -162,6 +162,22 @@ pub const ODOMETRY: &str = concat!(
     dep!("geometry_msgs/Vector3", vector3_msg!())
 );
 
+/// `tf2_msgs/msg/TFMessage`.
+pub const TF_MESSAGE: &str = concat!(
+    "geometry_msgs/TransformStamped[] transforms\n",
+    dep!(
+        "geometry_msgs/TransformStamped",
+        "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n"
+    ),
+    header_deps!(),
+    dep!(
+        "geometry_msgs/Transform",
+        "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n"
+    ),
+    dep!("geometry_msgs/Vector3", vector3_msg!()),
+    dep!("geometry_msgs/Quaternion", quaternion_msg!())
+);
+
 /// `accalign_msgs/msg/DTerms`: the package's `.msg` file as it is, then its dependencies.
 pub const D_TERMS: &str = concat!(
     include_str!("../../../../accalign_msgs/msg/DTerms.msg"),

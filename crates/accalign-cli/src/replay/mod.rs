@@ -226,6 +226,28 @@ pub fn replay(opts: &ReplayOptions, sink: &mut dyn Sink) -> Result<summary::Summ
     .map(|s| s.with_mounting(report))
 }
 
+/// Without a mounting given: the one of the log's transform tree, if it has one that connects
+/// the IMU to the body (else identity, with a note why).
+fn from_tf(
+    mut resolved: ReplayOptions,
+    input: &Input,
+    roles: &Roles,
+) -> Result<(ReplayOptions, mounting::MountingReport)> {
+    let identity = mounting::MountingSource::Identity;
+    let mut report = mounting::MountingReport::new(identity, &resolved.mounting, None);
+    match mounting::from_tf(input, roles)? {
+        None => {}
+        Some(Err(why)) => report.note = Some(why),
+        Some(Ok(tf)) => {
+            resolved.mounting = tf.rotation;
+            resolved.mounting_source = mounting::MountingSource::Tf;
+            report = mounting::MountingReport::new(resolved.mounting_source, &tf.rotation, None);
+            report.chain = Some(tf.chain);
+        }
+    }
+    Ok((resolved, report))
+}
+
 /// The options with the mounting to use, and its report: with `--mounting auto` a first pass
 /// over the role channels (specific force alone, nothing written) fits the mounting to the
 /// data (theory §13).
@@ -235,9 +257,13 @@ fn resolve_mounting(
     roles: &Roles,
 ) -> Result<(ReplayOptions, mounting::MountingReport)> {
     let mut resolved = opts.clone();
-    if opts.mounting_source != mounting::MountingSource::Auto {
-        let report = mounting::MountingReport::new(opts.mounting_source, &opts.mounting, None);
-        return Ok((resolved, report));
+    match opts.mounting_source {
+        mounting::MountingSource::Auto => {}
+        mounting::MountingSource::Identity => return Ok(from_tf(resolved, input, roles)?),
+        source => {
+            let report = mounting::MountingReport::new(source, &opts.mounting, None);
+            return Ok((resolved, report));
+        }
     }
     resolved.gyros = false;
     let choice = method::Choice::specific_force("the mounting pass", vec![]);

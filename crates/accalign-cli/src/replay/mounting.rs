@@ -13,7 +13,11 @@ use accalign_core::transfer::vector_from_rotation;
 use serde::Serialize;
 
 use super::records::in_sensor_axes;
+use crate::error::Result;
+use crate::input::{Input, Roles, Scope, tf};
 use crate::msg::json::Axes;
+use crate::msg::ros::Odometry;
+use crate::msg::{MessageKind, RosMessage};
 
 /// Tilt disagreement (deg) beyond which the replay refuses the mounting.
 pub const WRONG_DEG: f64 = 10.0;
@@ -39,6 +43,8 @@ pub enum MountingSource {
     Flag,
     /// `--mounting auto`: found from the data by a first pass (theory §13).
     Auto,
+    /// The log's transform tree (`/tf_static`, `/tf`), from the IMU's frame to the body's.
+    Tf,
 }
 
 impl MountingSource {
@@ -48,6 +54,7 @@ impl MountingSource {
             MountingSource::Identity => "identity",
             MountingSource::Flag => "flag",
             MountingSource::Auto => "auto",
+            MountingSource::Tf => "tf_static",
         }
     }
 }
@@ -64,6 +71,11 @@ pub struct MountingReport {
     /// With `auto`: 1-sigma of the small rotation about each IMU axis (FRD, deg), the white one
     /// scaled by the scatter of 10 s batches; infinite about an unseen axis.
     pub sigma_deg: Option<[f64; 3]>,
+    /// With `tf_static`: the frames of the chain, from the IMU's to the body's.
+    pub chain: Option<Vec<String>>,
+    /// Why the transform tree gave no mounting, when the log has one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 impl MountingReport {
@@ -82,8 +94,82 @@ impl MountingReport {
             roll_pitch_yaw_deg: deg(mounting),
             ros_roll_pitch_yaw_deg: deg(&to_ros(mounting)),
             sigma_deg: sigma_rad.map(|s| s.map(f64::to_degrees)),
+            chain: None,
+            note: None,
         }
     }
+}
+
+/// The mounting the log's transform tree gives: `C_imu^body` (FRD) and the chain of frames.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TfMounting {
+    /// The mounting, FRD axes as `--mounting`.
+    pub rotation: Rotation<Body, Body>,
+    /// The frames from the IMU's to the body's.
+    pub chain: Vec<String>,
+}
+
+/// The body frame of an attitude source without one (a `QuaternionStamped`, an INS).
+pub const DEFAULT_BODY_FRAME: &str = "base_link";
+
+/// The mounting from the log's `/tf_static` and `/tf`: the chain from the IMU messages'
+/// `frame_id` to the attitude source's body (an Odometry's `child_frame_id`, else
+/// [`DEFAULT_BODY_FRAME`]). `Ok(Err(why))` when the log has a tree that gives none.
+pub fn from_tf(
+    input: &Input,
+    roles: &Roles,
+) -> Result<Option<std::result::Result<TfMounting, String>>> {
+    let Some(tree) = tf::read_tree(input)? else {
+        return Ok(None);
+    };
+    let (imu_frame, body_frame) = frames(input, roles)?;
+    let Some(imu_frame) = imu_frame.filter(|f| !f.is_empty()) else {
+        return Ok(Some(Err(
+            "the IMU messages have no frame_id to look up in the transform tree".into(),
+        )));
+    };
+    let found = tree
+        .rotation(&imu_frame, &body_frame)
+        .map(|(c, chain)| TfMounting {
+            rotation: from_ros(&Rotation::from_matrix_unchecked(c)),
+            chain,
+        });
+    Ok(Some(found.ok_or_else(|| {
+        format!(
+            "the log's transform tree ({} frames) does not connect the IMU's frame {imu_frame} to {body_frame}",
+            tree.len()
+        )
+    })))
+}
+
+/// The IMU's frame (of its first message) and the body frame of the attitude source.
+fn frames(input: &Input, roles: &Roles) -> Result<(Option<String>, String)> {
+    let odometry = roles
+        .attitude
+        .as_ref()
+        .filter(|a| a.kind == MessageKind::RosOdometry)
+        .map(|a| a.channel_id);
+    let (mut imu, mut body) = (None, None);
+    for item in input.stream(roles, Scope::RoleChannels)? {
+        let item = item?;
+        if imu.is_none()
+            && let Some(Ok(sample)) = &item.decoded.imu
+        {
+            imu = Some(sample.frame_id.clone());
+        }
+        if body.is_none() && Some(item.message.channel_id) == odometry {
+            body = Odometry::decode(&item.message.data)
+                .ok()
+                .map(|o| o.child_frame_id);
+        }
+        if imu.is_some() && (body.is_some() || odometry.is_none()) {
+            break;
+        }
+    }
+    let body = body
+        .filter(|b| !b.is_empty())
+        .unwrap_or_else(|| DEFAULT_BODY_FRAME.to_owned());
+    Ok((imu, body))
 }
 
 /// The mounting `--mounting auto` finds: the fit of `whole` applied to the nominal `mounting`,

@@ -315,8 +315,12 @@ impl Summary {
         })
     }
 
-    /// The summary with the mounting report of the replay.
+    /// The summary with the mounting report of the replay (its note, if any, a warning).
     pub fn with_mounting(mut self, report: MountingReport) -> Self {
+        if let Some(note) = &report.note {
+            self.warnings
+                .push(format!("{note}: the mounting is taken as identity"));
+        }
         self.mounting = report;
         self
     }
@@ -591,8 +595,9 @@ fn mounting_text(m: &MountingReport) -> String {
     let sigma = m
         .sigma_deg
         .map_or_else(String::new, |[a, b, c]| format!(" ±{a:.2},{b:.2},{c:.2}"));
-    format!(
-        "{}: {r:.2},{p:.2},{y:.2}°{sigma} (--mounting; ROS {rr:.2},{rp:.2},{ry:.2})",
-        m.source
-    )
+    let source = match &m.chain {
+        Some(chain) => format!("{} {}", m.source, chain.join(" → ")),
+        None => m.source.to_owned(),
+    };
+    format!("{source}: {r:.2},{p:.2},{y:.2}°{sigma} (--mounting; ROS {rr:.2},{rp:.2},{ry:.2})")
 }

@@ -195,15 +195,51 @@ pub fn resting_imu(channel: usize, t0_ns: u64, n: u64, g: f64) -> Vec<(usize, u6
 
 /// `log` copied to `out` (indexed, zstd) with every message's bytes replaced by
 /// `edit(topic, log_time, data)`; channels, schemas, sequences and times kept.
-pub fn rewrite_log(log: &Path, out: &Path, mut edit: impl FnMut(&str, u64, &[u8]) -> Vec<u8>) {
+pub fn rewrite_log(log: &Path, out: &Path, edit: impl FnMut(&str, u64, &[u8]) -> Vec<u8>) {
+    rewrite_log_with(log, out, edit, None);
+}
+
+/// A message added to a rewritten log: topic, its `ros2msg` schema (name, text) and the CDR
+/// bytes, written at the log's first message time.
+pub struct Extra {
+    pub topic: &'static str,
+    pub schema_name: &'static str,
+    pub schema_text: &'static str,
+    pub data: Vec<u8>,
+}
+
+/// [`rewrite_log`] with `extra` written first, on its own channel.
+pub fn rewrite_log_with(
+    log: &Path,
+    out: &Path,
+    mut edit: impl FnMut(&str, u64, &[u8]) -> Vec<u8>,
+    extra: Option<Extra>,
+) {
     let data = std::fs::read(log).unwrap_or_else(|e| panic!("{}: {e}", log.display()));
     let file = File::create(out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
     let mut w = indexed_options()
         .create(BufWriter::new(file))
         .unwrap_or_else(|e| panic!("{e}"));
     let mut ids = std::collections::HashMap::new();
+    let mut extra = extra;
     for m in mcap::MessageStream::new(&data).unwrap_or_else(|e| panic!("{e}")) {
         let m = m.unwrap_or_else(|e| panic!("{e}"));
+        if let Some(x) = extra.take() {
+            let schema = w
+                .add_schema(x.schema_name, "ros2msg", x.schema_text.as_bytes())
+                .unwrap_or_else(|e| panic!("{e}"));
+            let id = w
+                .add_channel(schema, x.topic, "cdr", &BTreeMap::new())
+                .unwrap_or_else(|e| panic!("{e}"));
+            let header = MessageHeader {
+                channel_id: id,
+                sequence: 0,
+                log_time: m.log_time,
+                publish_time: m.log_time,
+            };
+            w.write_to_known_channel(&header, &x.data)
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
         let id = *ids.entry(m.channel.id).or_insert_with(|| {
             let schema = match m.channel.schema.as_ref() {
                 Some(s) => w.add_schema(&s.name, &s.encoding, &s.data),
