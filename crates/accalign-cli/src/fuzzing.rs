@@ -14,6 +14,7 @@ use mcap::records::MessageHeader;
 
 use crate::calibration::file::AppliedModel;
 use crate::error::{Error, Result};
+use crate::input::tf::TransformTree;
 use crate::msg::DecodeError;
 use crate::msg::json::{JsonImu, JsonMessage, JsonTime, LocationFix, NavState, Ned3};
 use crate::msg::kind::{Decoded, MessageKind, Role, RoleSet};
@@ -21,6 +22,7 @@ use crate::msg::ros::{
     Header, Imu, NavSatFix, NavSatStatus, Odometry, PoseStamped, QuaternionStamped, RosMessage,
     Time, TwistStamped, Vector3,
 };
+use crate::msg::ros::{Quaternion, TfMessage, Transform, TransformStamped};
 use crate::readers::csv::{CsvOptions, CsvReader};
 use crate::readers::psins::{AngleUnit, AvpReader, PsinsReader};
 use crate::replay::summary::Summary;
@@ -31,7 +33,7 @@ use crate::simulate::trajectory::Trajectory;
 /// A fuzz target: which entry point the bytes go to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Target {
-    /// Every ROS 2 CDR decoder ([`ros_messages`]).
+    /// Every ROS 2 CDR decoder and the transform tree ([`ros_messages`], [`tf_message`]).
     Cdr,
     /// Every JSON decoder ([`json_messages`]).
     Json,
@@ -108,9 +110,11 @@ pub fn decode_message(kind: MessageKind, data: &[u8]) -> std::result::Result<Dec
     kind.decode(data, 0, all_roles())
 }
 
-/// Decodes `data` with every ROS 2 CDR decoder; returns how many accepted it.
+/// Decodes `data` with every ROS 2 CDR decoder, the transform tree's included; returns how
+/// many accepted it.
 pub fn ros_messages(data: &[u8]) -> usize {
-    decode_each(data, |k| k.is_ros())
+    let tf = usize::from(tf_message(data) > 0);
+    decode_each(data, |k| k.is_ros()) + tf
 }
 
 /// Decodes `data` with every JSON decoder; returns how many accepted it.
@@ -251,7 +255,52 @@ fn cdr_seeds() -> Vec<Vec<u8>> {
         encoded(&attitude),
         encoded(&PoseStamped::default()),
         encoded(&odometry),
+        encoded(&tf_seed()),
     ]
+}
+
+/// A transform tree of three frames (the last CDR seed, after one per ROS message kind).
+fn tf_seed() -> TfMessage {
+    let transform = |parent: &str, child: &str, z: f64| TransformStamped {
+        header: header(1, parent),
+        child_frame_id: child.into(),
+        transform: Transform {
+            rotation: Quaternion {
+                x: 0.0,
+                y: 0.0,
+                z,
+                w: (1.0 - z * z).sqrt(),
+            },
+            ..Transform::default()
+        },
+    };
+    TfMessage {
+        transforms: vec![
+            transform("base_link", "imu_mount", 0.5),
+            transform("imu_mount", "imu_link", -0.25),
+        ],
+    }
+}
+
+/// Decodes `data` as a `tf2_msgs/msg/TFMessage`, builds its transform tree and looks up the
+/// rotation between every pair of its frames; returns the pairs connected.
+pub fn tf_message(data: &[u8]) -> usize {
+    let mut tree = TransformTree::default();
+    tree.add_bytes(data, true);
+    let Ok(msg) = TfMessage::decode(data) else {
+        return 0;
+    };
+    let frames: std::collections::BTreeSet<&str> = msg
+        .transforms
+        .iter()
+        .flat_map(|t| [t.child_frame_id.as_str(), t.header.frame_id.as_str()])
+        .take(64)
+        .collect();
+    frames
+        .iter()
+        .flat_map(|a| frames.iter().map(move |b| (*a, *b)))
+        .filter(|(a, b)| tree.rotation(a, b).is_some())
+        .count()
 }
 
 fn json_seeds() -> Vec<Vec<u8>> {

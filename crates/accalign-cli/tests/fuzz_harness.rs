@@ -5,7 +5,11 @@
 #![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_cli::fuzzing::{Target, decode_message, replay_bytes};
+use accalign_cli::input::tf::TransformTree;
 use accalign_cli::msg::kind::MessageKind;
+use accalign_cli::msg::ros::{
+    Header, Quaternion, RosMessage, TfMessage, Transform, TransformStamped,
+};
 use proptest::prelude::*;
 
 /// One edit of a seed; positions are fractions of its length.
@@ -83,7 +87,9 @@ fn seeds_are_valid_inputs() {
         .into_iter()
         .filter(|k| k.is_ros())
         .collect();
-    assert_eq!(cdr.len(), ros.len());
+    // One seed per ROS message kind, then a transform tree.
+    assert_eq!(cdr.len(), ros.len() + 1);
+    assert_eq!(accalign_cli::fuzzing::tf_message(cdr.last().unwrap()), 9);
     for (kind, seed) in ros.iter().zip(&cdr) {
         decode_message(*kind, seed).unwrap_or_else(|e| panic!("{kind:?}: {e}"));
     }
@@ -157,5 +163,59 @@ proptest! {
     #[test]
     fn replay_rejects_with_3_or_65(data in input(Target::Replay, 4)) {
         check(Target::Replay, &data, &[3, 65])?;
+    }
+}
+
+/// A transform of a tree over a few frame names (loops, self-references and missing frames
+/// come by themselves), its quaternion anything from unit to NaN.
+fn transform() -> impl Strategy<Value = TransformStamped> {
+    let name = prop::sample::select(vec!["", "/a", "a", "b", "c", "base_link", "imu_link"]);
+    let component = prop_oneof![
+        -1.0..1.0f64,
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(1e300)
+    ];
+    (
+        name.clone(),
+        name,
+        [
+            component.clone(),
+            component.clone(),
+            component.clone(),
+            component,
+        ],
+    )
+        .prop_map(|(parent, child, [x, y, z, w])| TransformStamped {
+            header: Header {
+                frame_id: parent.to_owned(),
+                ..Header::default()
+            },
+            child_frame_id: child.to_owned(),
+            transform: Transform {
+                rotation: Quaternion { x, y, z, w },
+                ..Transform::default()
+            },
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn transform_trees_never_panic_and_give_rotations(transforms in prop::collection::vec(transform(), 0..40)) {
+        let msg = TfMessage { transforms };
+        let data = msg.encode().unwrap();
+        accalign_cli::fuzzing::tf_message(&data);
+        let mut tree = TransformTree::default();
+        tree.add(&msg, true);
+        for a in ["a", "b", "c", "base_link", "imu_link"] {
+            for b in ["a", "b", "c", "base_link", "imu_link"] {
+                if let Some((c, chain)) = tree.rotation(a, b) {
+                    prop_assert!((c.transpose() * c - nalgebra::Matrix3::identity()).abs().max() < 1e-9);
+                    prop_assert!(chain.len() <= 130);
+                }
+            }
+        }
     }
 }
