@@ -259,7 +259,7 @@ fn resolve_mounting(
     let mut resolved = opts.clone();
     match opts.mounting_source {
         mounting::MountingSource::Auto => {}
-        mounting::MountingSource::Identity => return Ok(from_tf(resolved, input, roles)?),
+        mounting::MountingSource::Identity => return from_tf(resolved, input, roles),
         source => {
             let report = mounting::MountingReport::new(source, &opts.mounting, None);
             return Ok((resolved, report));
