@@ -79,10 +79,10 @@ pub fn tilt_from_up_rad(mean_f_frd: &Vector<Body>) -> f64 {
     level_body(mean_f_frd).tilt_rad
 }
 
-/// A warning when the static specific force points into the lower hemisphere of the body.
+/// A warning when the static specific force points down the body (more than 135° from up).
 pub fn orientation_warning(mean_f_frd: &Vector<Body>) -> Option<String> {
     let tilt = tilt_from_up_rad(mean_f_frd);
-    (tilt > std::f64::consts::FRAC_PI_2).then(|| {
+    (tilt > 0.75 * std::f64::consts::PI).then(|| {
         format!(
             "static specific force points {:.1}° from body up (FRD z = {:+.3} m/s²): triad mounted upside down, or the driver reports gravity instead of specific force?",
             tilt.to_degrees(),

@@ -321,3 +321,59 @@ fn a_tf_static_transform_gives_the_mounting_without_a_flag() {
         s.warnings
     );
 }
+
+#[test]
+fn inspect_names_the_axis_that_points_up_and_the_mounting_from_tf_static() {
+    let dir = tempfile::tempdir().unwrap();
+    let rolled = dir.path().join("rolled.mcap");
+    rotate_imu(&common::jackal(), &ros_rotation([90.0, 0.0, 0.0]), &rolled);
+    let out = common::accalign()
+        .args([
+            "inspect",
+            "--format",
+            "json",
+            "--position",
+            "42.36,-71.06,10",
+        ])
+        .arg(&rolled)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings: Vec<&str> = report["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    let at_rest: Vec<&&str> = warnings
+        .iter()
+        .filter(|w| w.contains("at rest the IMU's +y axis (FLU) points up"))
+        .collect();
+    assert!(
+        !at_rest.is_empty() && at_rest.iter().all(|w| w.contains("--mounting-ros=90,0,0")),
+        "{warnings:?}"
+    );
+    assert_eq!(report["mounting"]["source"], "identity");
+    let tf = dir.path().join("tf.mcap");
+    rotate_imu_with_tf(
+        &common::jackal(),
+        &ros_rotation([90.0, 0.0, 0.0]),
+        &tf,
+        Some("base_link"),
+    );
+    let out = common::accalign()
+        .args(["inspect", "--position", "42.36,-71.06,10"])
+        .arg(&tf)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("mounting  tf_static imu_link → base_link: 90.00,0.00,0.00° (--mounting; ROS 90.00,0.00,0.00)"),
+        "{text}"
+    );
+}

@@ -11,16 +11,20 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use accalign_core::frames::Rotation;
 use serde::Serialize;
 
 use super::Context;
 use crate::cli::{Format, InspectArgs};
 use crate::error::{Error, Result, write_stdout};
 use crate::gravity_check::{self, GravityComparison};
-use crate::input::{ChannelStats, Input, InputOptions, LogInfo, Roles, Scope, StreamStats};
+use crate::input::{ChannelStats, Input, InputOptions, LogInfo, Roles, Scope, StreamStats, tf};
+use crate::msg::json::Axes;
 use crate::msg::sample::{GeoPosition, ImuSample, Velocity};
 use crate::msg::{Decoded, Role};
 use crate::progress::Progress;
+use crate::replay::mounting::{self, MountingReport, MountingSource};
+use crate::replay::summary;
 use crate::statics::{StaticConfig, StaticDetector, StaticInterval, StaticReport};
 
 /// Fraction of IMU messages with non-finite values above which the input counts as malformed
@@ -34,7 +38,8 @@ pub fn run(ctx: &Context, args: &InspectArgs) -> Result<()> {
     let roles = Roles::detect(input.info(), &args.input.overrides())?;
     let pass = read_all(ctx, &input, &roles, args)?;
     check_non_finite(input.info(), &roles, &pass.stats)?;
-    let report = build_report(input.info(), &roles, args, pass);
+    let mounting = tf_mounting(&input, &roles)?;
+    let report = build_report(input.info(), &roles, args, pass, mounting);
     let text = match args.format {
         Format::Text => render_text(&report),
         Format::Json => {
@@ -44,6 +49,21 @@ pub fn run(ctx: &Context, args: &InspectArgs) -> Result<()> {
         }
     };
     write_stdout(&text)
+}
+
+/// The mounting the replay would use without a flag: the log's transform tree, else identity.
+fn tf_mounting(input: &Input, roles: &Roles) -> Result<MountingReport> {
+    let identity = Rotation::identity();
+    let mut report = MountingReport::new(MountingSource::Identity, &identity, None);
+    match mounting::from_tf(input, roles)? {
+        None => {}
+        Some(Err(why)) => report.note = Some(why),
+        Some(Ok(tf)) => {
+            report = MountingReport::new(MountingSource::Tf, &tf.rotation, None);
+            report.chain = Some(tf.chain);
+        }
+    }
+    Ok(report)
 }
 
 /// What the pass over the log collected.
@@ -63,6 +83,8 @@ struct Samples {
     imu_samples: u64,
     imu_with_orientation: u64,
     imu_first_ns: Option<u64>,
+    /// Axes of the first IMU sample's message.
+    imu_axes: Option<Axes>,
 }
 
 impl Samples {
@@ -101,6 +123,7 @@ impl Samples {
         self.imu_samples += 1;
         self.imu_with_orientation += u64::from(imu.attitude.is_some());
         self.imu_first_ns.get_or_insert(imu.time.time_ns);
+        self.imu_axes.get_or_insert(imu.sensor_axes);
         detector.push(
             imu.time.time_ns,
             &imu.specific_force_mps2,
@@ -183,6 +206,8 @@ pub struct InspectReport {
     pub gravity: GravityReport,
     /// Everything worth a second look.
     pub warnings: Vec<String>,
+    /// The mounting the replay would use without a flag, and where from.
+    pub mounting: MountingReport,
 }
 
 /// The file.
@@ -458,6 +483,7 @@ fn interval_report(s: &StaticInterval, t0: u64, position: &PositionSource<'_>) -
 fn statics_warnings(
     statics: &StaticReport,
     reports: &[IntervalReport],
+    axes: Axes,
     warnings: &mut Vec<String>,
 ) {
     if statics.intervals.is_empty() {
@@ -469,6 +495,9 @@ fn statics_warnings(
     for (i, (s, r)) in statics.intervals.iter().zip(reports).enumerate() {
         let cmp = GravityComparison::new(r.f_norm_mps2, r.normal_gravity_mps2);
         if let Some(w) = cmp.warning() {
+            warnings.push(format!("static interval #{}: {w}", i + 1));
+        }
+        if let Some(w) = mounting::at_rest_warning(&s.mean_f_mps2, axes) {
             warnings.push(format!("static interval #{}: {w}", i + 1));
         }
         if let Some(w) = gravity_check::orientation_warning(&s.mean_f_mps2) {
@@ -497,7 +526,13 @@ fn timing_warnings(roles: &[RoleReport], warnings: &mut Vec<String>) {
     }
 }
 
-fn build_report(info: &LogInfo, roles: &Roles, args: &InspectArgs, pass: Pass) -> InspectReport {
+fn build_report(
+    info: &LogInfo,
+    roles: &Roles,
+    args: &InspectArgs,
+    pass: Pass,
+    mounting: MountingReport,
+) -> InspectReport {
     let mut warnings = roles.warnings.clone();
     if pass.stats.truncated || info.truncated {
         warnings.push("the file ends in the middle of a record (truncated recording?): the report covers what could be read".into());
@@ -517,7 +552,11 @@ fn build_report(info: &LogInfo, roles: &Roles, args: &InspectArgs, pass: Pass) -
         .iter()
         .map(|s| interval_report(s, t0, &position))
         .collect();
-    statics_warnings(&pass.statics, &intervals, &mut warnings);
+    let axes = pass.samples.imu_axes.unwrap_or_default();
+    statics_warnings(&pass.statics, &intervals, axes, &mut warnings);
+    if let Some(note) = &mounting.note {
+        warnings.push(format!("{note}: the replay takes the mounting as identity"));
+    }
     let role_reports = role_reports(roles, &pass);
     timing_warnings(&role_reports, &mut warnings);
     let first_pos = position.at(pass.statics.intervals.first().map_or(t0, |s| s.start_ns));
@@ -562,6 +601,7 @@ fn build_report(info: &LogInfo, roles: &Roles, args: &InspectArgs, pass: Pass) -
             normal_gravity_mps2: gravity_check::normal_gravity_at(&first_pos),
             tolerance: gravity_check::RELATIVE_TOLERANCE,
         },
+        mounting,
         warnings,
     }
 }
@@ -609,10 +649,11 @@ pub fn render_text(r: &InspectReport) -> String {
     );
     for c in &r.channels {
         let roles: Vec<&str> = c.roles.iter().map(|r| r.name()).collect();
-        let note = c
-            .not_decodable
-            .as_ref()
-            .map_or(String::new(), |_| "(not read)".into());
+        let note = match &c.not_decodable {
+            None => String::new(),
+            Some(_) if tf::is_tf_schema(&c.schema) => "mounting".into(),
+            Some(_) => "(not read)".into(),
+        };
         let role = if roles.is_empty() {
             note
         } else {
@@ -667,6 +708,11 @@ pub fn render_text(r: &InspectReport) -> String {
         }
     }
     render_statics(&mut o, r);
+    let _ = writeln!(
+        o,
+        "\nmounting  {} (what the replay uses without a flag)",
+        summary::mounting_text(&r.mounting)
+    );
     if !r.warnings.is_empty() {
         let _ = writeln!(o, "\nwarnings");
         for w in &r.warnings {

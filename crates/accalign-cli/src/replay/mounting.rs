@@ -241,21 +241,23 @@ pub fn from_ros(m: &Rotation<Body, Body>) -> Rotation<Body, Body> {
     to_ros(m)
 }
 
+/// An angle (deg) with `decimals` decimals, never "-0".
+pub fn degrees_text(deg: f64, decimals: usize) -> String {
+    let s = format!("{deg:.decimals$}");
+    if s.trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        s.trim_start_matches('-').to_owned()
+    } else {
+        s
+    }
+}
+
 /// `ROLL,PITCH,YAW` (deg) of a rotation, rounded to `decimals`.
 fn angles(m: &Rotation<Body, Body>, decimals: usize) -> String {
     let a = m.roll_pitch_yaw();
-    let deg = |x: f64| {
-        let s = format!("{:.*}", decimals, x.to_degrees());
-        // No "-0" for a zero angle.
-        if s.trim_start_matches('-')
-            .chars()
-            .all(|c| c == '0' || c == '.')
-        {
-            s.trim_start_matches('-').to_owned()
-        } else {
-            s
-        }
-    };
+    let deg = |x: f64| degrees_text(x.to_degrees(), decimals);
     format!(
         "{},{},{}",
         deg(a.roll_rad),
@@ -289,6 +291,25 @@ pub fn corrected(
     r: &Rotation<Body, Body>,
 ) -> Rotation<Body, Body> {
     Rotation::from_matrix_unchecked(mounting.matrix() * r.matrix().transpose())
+}
+
+/// A warning for a static interval whose mean specific force `mean_f` (FRD) is more than
+/// [`WRONG_DEG`] from the IMU's up axis, naming the axis that points up (in the message `axes`)
+/// and the axis-aligned mounting that would make it up if the vehicle stood level.
+pub fn at_rest_warning(mean_f: &Vector<Body>, axes: Axes) -> Option<String> {
+    let up = Vector::<Body>::new(0.0, 0.0, -mean_f.norm());
+    let mut fit = MountingFit::default();
+    fit.push(mean_f, &up);
+    let tilt = fit.mean_angle_rad()?.to_degrees();
+    (tilt > WRONG_DEG).then(|| {
+        let nearest = corrected(&Rotation::identity(), &fit.nearest_axis_aligned());
+        format!(
+            "at rest the IMU's {} axis ({}) points up, {tilt:.1}° from its z axis: if the vehicle stood level, its mounting is {}; give it to the replay, or a /tf_static transform, or --mounting auto",
+            axis_word(mean_f, axes),
+            axes.name(),
+            flags(&nearest, 0)
+        )
+    })
 }
 
 /// The check of `mounting` against `fit` (sensor axes `axes` of the messages): the tilt from the

@@ -586,18 +586,21 @@ fn physics_warnings(
 }
 
 /// `identity`, or the source and angles of a mounting (with their 1-sigma when fitted).
-fn mounting_text(m: &MountingReport) -> String {
+pub(crate) fn mounting_text(m: &MountingReport) -> String {
     if m.source == MountingSource::Identity.name() {
         return m.source.to_owned();
     }
-    let [r, p, y] = m.roll_pitch_yaw_deg;
-    let [rr, rp, ry] = m.ros_roll_pitch_yaw_deg;
+    let three = |v: [f64; 3]| v.map(|x| mounting::degrees_text(x, 2)).join(",");
     let sigma = m
         .sigma_deg
-        .map_or_else(String::new, |[a, b, c]| format!(" ±{a:.2},{b:.2},{c:.2}"));
+        .map_or_else(String::new, |s| format!(" ±{}", three(s)));
     let source = match &m.chain {
         Some(chain) => format!("{} {}", m.source, chain.join(" → ")),
         None => m.source.to_owned(),
     };
-    format!("{source}: {r:.2},{p:.2},{y:.2}°{sigma} (--mounting; ROS {rr:.2},{rp:.2},{ry:.2})")
+    format!(
+        "{source}: {}°{sigma} (--mounting; ROS {})",
+        three(m.roll_pitch_yaw_deg),
+        three(m.ros_roll_pitch_yaw_deg)
+    )
 }
