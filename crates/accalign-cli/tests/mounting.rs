@@ -377,3 +377,57 @@ fn inspect_names_the_axis_that_points_up_and_the_mounting_from_tf_static() {
         "{text}"
     );
 }
+
+#[test]
+fn a_simulated_car_with_its_mounting_in_tf_static_replays_without_a_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let (log, truth) = common::simulate(dir.path(), "car_sideways_imu.toml", 1);
+    let mut o = ReplayOptions::new(log.clone());
+    o.progress = false;
+    o.copy_input = false;
+    let s = replay(&o, &mut Discard).unwrap();
+    assert_eq!(s.mounting.source, "tf_static");
+    assert_eq!(
+        s.mounting.chain.as_deref(),
+        Some(&["imu_link".to_owned(), "base_link".to_owned()][..])
+    );
+    // The IMU is turned by +90° of yaw in the car (FRD); ROS sees −90° (FLU, z up).
+    let [r, p, y] = s.mounting.roll_pitch_yaw_deg;
+    assert!(
+        r.abs() < 1e-9 && p.abs() < 1e-9 && (y - 90.0).abs() < 1e-9,
+        "{:?}",
+        s.mounting
+    );
+    assert!((s.mounting.ros_roll_pitch_yaw_deg[2] + 90.0).abs() < 1e-9);
+    // The estimate is the truth's small misalignment, in the IMU message axes (FLU).
+    let mu = s.estimate.misalignment_rad;
+    let mu_true = common::f3(&truth["accelerometer"]["misalignment_rad"]);
+    for i in 0..3 {
+        let sigma = s.estimate.misalignment_sigma_rad[i].unwrap();
+        assert!(
+            (mu[i] - mu_true[i]).abs() < 4.0 * sigma.max(1e-4),
+            "μ[{i}] {} vs {} (σ {sigma})",
+            mu[i],
+            mu_true[i]
+        );
+    }
+    // Without the transform the same attitude says the IMU is turned: refused, naming it.
+    let bare = dir.path().join("bare.mcap");
+    common::rewrite_log(&log, &bare, |topic, _, data| {
+        if topic == "/tf_static" {
+            TfMessage::default().encode().unwrap()
+        } else {
+            data.to_vec()
+        }
+    });
+    let e = replay(&options_plain(&bare), &mut Discard).unwrap_err();
+    assert_eq!(e.exit_code(), 65);
+    assert!(e.message().contains("--mounting=0,0,90"), "{e}");
+}
+
+fn options_plain(log: &Path) -> ReplayOptions {
+    let mut o = ReplayOptions::new(log.to_owned());
+    o.progress = false;
+    o.copy_input = false;
+    o
+}

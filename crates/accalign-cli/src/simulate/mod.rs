@@ -26,6 +26,8 @@ use std::fs;
 use std::io::{self, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
+use accalign_core::frames::{Body, Ned, Rotation};
+
 use crate::error::{Error, Result};
 use crate::output::{AtomicOutput, refuse_input};
 use crate::progress::Progress;
@@ -296,6 +298,7 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
         accel_sigma_mps2: imu.accel_sigma_mps2(),
         gyro_sigma_radps: imu.gyro_sigma_radps(),
         gnss: scenario.gnss,
+        tf_static: scenario.mounting_tf_static,
     };
     let mut log = LogWriter::new(out, format, &info)?;
     let mut prop = traj.propagator(rates.imu_hz, rates.substeps);
@@ -306,6 +309,7 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
     let offset_ns = (scenario.installation.time_offset_s * 1e9).round() as i64;
     let (mut first, mut last, mut bias) = (None, None, scenario.accelerometer.errors.bias_mps2);
     let mut previous: Option<TruthSample> = None;
+    let mounting = scenario.mounting.rotation();
     for k in 0..n {
         if k.is_multiple_of(INTERRUPT_POLL) {
             crate::interrupt::check()?;
@@ -330,8 +334,11 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
             bias = reading.bias_mps2;
             stats.push(&truth, reading, dt_s);
         }
+        if k == 0 && scenario.mounting_tf_static {
+            log.tf_static(t_ns, &mounting)?;
+        }
         if k.is_multiple_of(u64::from(rates.attitude_every)) && format == Format::Ros2 {
-            log.attitude(t_ns, &truth.c_bn)?;
+            log.attitude(t_ns, &reference_attitude(&truth, &mounting, scenario))?;
             stats.attitude_messages += 1;
         }
         if k.is_multiple_of(u64::from(rates.gnss_every)) {
@@ -379,5 +386,19 @@ mod tests {
         assert_eq!(d.seek(SeekFrom::End(0)).unwrap(), 10);
         assert_eq!(d.seek(SeekFrom::Current(-3)).unwrap(), 7);
         assert!(d.seek(SeekFrom::Current(-8)).is_err());
+    }
+}
+
+/// The reference attitude of the `ros2` log: the IMU's, or with `[mounting] tf_static` the
+/// vehicle's, `C_v^n = C_imu^n (C_imu^v)ᵀ`.
+fn reference_attitude(
+    truth: &TruthSample,
+    mounting: &Rotation<Body, Body>,
+    scenario: &Scenario,
+) -> Rotation<Body, Ned> {
+    if scenario.mounting_tf_static {
+        mounting.inverse().and_then(&truth.c_bn)
+    } else {
+        truth.c_bn
     }
 }

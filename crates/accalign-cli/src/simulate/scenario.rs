@@ -142,6 +142,8 @@ struct AnglesFile {
     pitch_deg: f64,
     #[serde(default)]
     yaw_deg: f64,
+    #[serde(default)]
+    tf_static: bool,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -279,6 +281,9 @@ pub struct Scenario {
     pub rates: Rates,
     /// IMU axes relative to the vehicle body, 3-2-1 Euler angles (rad).
     pub mounting: Angles,
+    /// `[mounting] tf_static`: the `ros2` log gives the mounting as a `/tf_static` transform
+    /// `base_link → imu_link`, and its reference attitude is the vehicle's, not the IMU's.
+    pub mounting_tf_static: bool,
     /// Accelerometer triad truth (conventions §3) and noise.
     pub accelerometer: AccelerometerTruth,
     /// Gyroscope triad truth and noise.
@@ -668,6 +673,7 @@ impl ScenarioFile {
                 substeps: substeps(self.rates.substeps)?,
             },
             mounting: self.mounting.check("mounting")?,
+            mounting_tf_static: self.mounting.tf_static,
             accelerometer: self.accelerometer.check()?,
             gyroscope: self.gyroscope.check()?,
             installation: self.installation.check()?,

@@ -5,7 +5,8 @@
 //! | `ros2` | [`IMU_TOPIC`] | `sensor_msgs/msg/Imu` (cdr) | specific force and angular rate in body **FLU** (REP-103); orientation unset (`orientation_covariance[0] = -1`); covariances = per-sample noise variances |
 //! | `ros2` | [`FIX_TOPIC`] | `sensor_msgs/msg/NavSatFix` (cdr) | latitude/longitude (deg), altitude above the WGS-84 ellipsoid (m), status FIX, diagonal ENU covariance |
 //! | `ros2` | [`VELOCITY_TOPIC`] | `geometry_msgs/msg/TwistStamped` (cdr) | velocity relative to the Earth, **ENU** (m/s); angular part zero |
-//! | `ros2` | [`ATTITUDE_TOPIC`] | `geometry_msgs/msg/QuaternionStamped` (cdr) | true attitude of the IMU body FLU in world ENU |
+//! | `ros2` | [`ATTITUDE_TOPIC`] | `geometry_msgs/msg/QuaternionStamped` (cdr) | true attitude of the IMU body FLU in world ENU (of the vehicle, `base_link`, with `[mounting] tf_static`) |
+//! | `ros2` | [`TF_STATIC_TOPIC`] | `tf2_msgs/msg/TFMessage` (cdr) | with `[mounting] tf_static`: one message at the first sample, `base_link → imu_link` with the mounting |
 //! | `json` | [`IMU_TOPIC`] | `accalign.Imu` (json) | as the ROS IMU, `axes = "FLU"`, no orientation |
 //! | `json` | [`NAV_TOPIC`] | `accalign.NavState` (json) | GNSS position and NED velocity (with noise), true `dv^n/dt` and true attitude `q_nb` (IMU body FRD → NED) |
 //!
@@ -25,11 +26,12 @@ use crate::error::{Error, Result};
 use crate::msg::EncodeError;
 use crate::msg::json::{Axes, JsonImu, JsonMessage, JsonTime, NavState as JsonNavState, Ned3};
 use crate::msg::ros::{
-    Header, Imu, NavSatFix, NavSatStatus, Quaternion, QuaternionStamped, RosMessage, Time, Twist,
-    TwistStamped, Vector3,
+    Header, Imu, NavSatFix, NavSatStatus, Quaternion, QuaternionStamped, RosMessage, TfMessage,
+    Time, Transform, TransformStamped, Twist, TwistStamped, Vector3,
 };
 use crate::output::channels::{json_channel, metadata, ros_channel};
 use crate::output::{McapOutput, Sequence, Target, write_error};
+use crate::replay::mounting::to_ros;
 
 use super::scenario::GnssNoise;
 use super::sensor::{GnssReading, ImuReading};
@@ -43,6 +45,10 @@ pub const FIX_TOPIC: &str = "/gnss/fix";
 pub const VELOCITY_TOPIC: &str = "/gnss/velocity";
 /// Reference attitude topic (`ros2`).
 pub const ATTITUDE_TOPIC: &str = "/reference/attitude";
+/// Transform topic of the mounting (`ros2`, `[mounting] tf_static`).
+pub const TF_STATIC_TOPIC: &str = "/tf_static";
+/// The body frame of the reference attitude, parent of [`IMU_FRAME_ID`] in `/tf_static`.
+pub const BODY_FRAME_ID: &str = "base_link";
 /// Navigation-state topic (`json`).
 pub const NAV_TOPIC: &str = "/nav";
 /// `header.frame_id` of the IMU messages.
@@ -98,6 +104,8 @@ pub struct LogInfo<'a> {
     pub gyro_sigma_radps: f64,
     /// GNSS noise, for the NavSatFix covariance.
     pub gnss: GnssNoise,
+    /// Write the mounting as `/tf_static` (`ros2` only).
+    pub tf_static: bool,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -107,6 +115,7 @@ struct Channels {
     velocity: u16,
     attitude: u16,
     nav: u16,
+    tf: u16,
 }
 
 fn encode_error(e: EncodeError) -> Error {
@@ -157,7 +166,7 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
             .map_err(write_error)?;
         write_provenance(&mut mcap, format, info)?;
         let ch = match format {
-            Format::Ros2 => ros_channels(&mut mcap)?,
+            Format::Ros2 => ros_channels(&mut mcap, info.tf_static)?,
             Format::Json | Format::JsonIncrements => json_channels(&mut mcap)?,
         };
         let (sa, sg) = (info.accel_sigma_mps2.powi(2), info.gyro_sigma_radps.powi(2));
@@ -240,6 +249,29 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
         }
         .map_err(encode_error)?;
         self.put(self.ch.imu, t_ns, &data)
+    }
+
+    /// The mounting `C_imu^body` (FRD) as a `/tf_static` transform `base_link → imu_link`
+    /// (rotation in FLU, REP-103); nothing in the `json` formats.
+    pub fn tf_static(&mut self, t_ns: u64, mounting: &Rotation<Body, Body>) -> Result<()> {
+        if self.format != Format::Ros2 {
+            return Ok(());
+        }
+        let msg = TfMessage {
+            transforms: vec![TransformStamped {
+                header: Header {
+                    stamp: Time::from_ns(t_ns),
+                    frame_id: BODY_FRAME_ID.to_owned(),
+                },
+                child_frame_id: IMU_FRAME_ID.to_owned(),
+                transform: Transform {
+                    rotation: quaternion(to_ros(mounting).quaternion_wxyz()),
+                    ..Transform::default()
+                },
+            }],
+        };
+        let data = msg.encode().map_err(encode_error)?;
+        self.put(self.ch.tf, t_ns, &data)
     }
 
     /// The reference attitude (body FLU in ENU) at `t_ns`; nothing in the `json` format, whose
@@ -349,13 +381,18 @@ fn write_provenance<W: Write + Seek>(
     .map_err(write_error)
 }
 
-fn ros_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>) -> Result<Channels> {
+fn ros_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>, tf_static: bool) -> Result<Channels> {
     Ok(Channels {
         imu: ros_channel::<Imu, W>(mcap, IMU_TOPIC)?,
         fix: ros_channel::<NavSatFix, W>(mcap, FIX_TOPIC)?,
         velocity: ros_channel::<TwistStamped, W>(mcap, VELOCITY_TOPIC)?,
         attitude: ros_channel::<QuaternionStamped, W>(mcap, ATTITUDE_TOPIC)?,
         nav: 0,
+        tf: if tf_static {
+            ros_channel::<TfMessage, W>(mcap, TF_STATIC_TOPIC)?
+        } else {
+            0
+        },
     })
 }
 
