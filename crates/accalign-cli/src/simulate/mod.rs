@@ -372,6 +372,20 @@ fn late_ns(t_ns: u64, offset_ns: i64) -> u64 {
     t_ns.saturating_add_signed(offset_ns)
 }
 
+/// The reference attitude of the `ros2` log: the IMU's, or with `[mounting] tf_static` the
+/// vehicle's, `C_v^n = C_imu^n (C_imu^v)ᵀ`.
+fn reference_attitude(
+    truth: &TruthSample,
+    mounting: &Rotation<Body, Body>,
+    scenario: &Scenario,
+) -> Rotation<Body, Ned> {
+    if scenario.mounting_tf_static {
+        mounting.inverse().and_then(&truth.c_bn)
+    } else {
+        truth.c_bn
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -386,19 +400,5 @@ mod tests {
         assert_eq!(d.seek(SeekFrom::End(0)).unwrap(), 10);
         assert_eq!(d.seek(SeekFrom::Current(-3)).unwrap(), 7);
         assert!(d.seek(SeekFrom::Current(-8)).is_err());
-    }
-}
-
-/// The reference attitude of the `ros2` log: the IMU's, or with `[mounting] tf_static` the
-/// vehicle's, `C_v^n = C_imu^n (C_imu^v)ᵀ`.
-fn reference_attitude(
-    truth: &TruthSample,
-    mounting: &Rotation<Body, Body>,
-    scenario: &Scenario,
-) -> Rotation<Body, Ned> {
-    if scenario.mounting_tf_static {
-        mounting.inverse().and_then(&truth.c_bn)
-    } else {
-        truth.c_bn
     }
 }
