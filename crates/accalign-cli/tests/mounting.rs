@@ -431,3 +431,24 @@ fn options_plain(log: &Path) -> ReplayOptions {
     o.copy_input = false;
     o
 }
+
+#[test]
+fn the_imus_own_orientation_as_attitude_is_named_with_its_limits() {
+    let mut o = options(&common::jackal(), Rotation::identity());
+    o.overrides.attitude_topic = Some("none".into());
+    o.overrides.velocity_topic = Some("none".into());
+    let s = replay(&o, &mut Discard).unwrap();
+    assert!(s.input.frames["attitude"].starts_with("the IMU messages' own orientation"));
+    let said = s
+        .warnings
+        .iter()
+        .find(|w| w.contains("IMU's own orientation"))
+        .unwrap();
+    assert!(
+        said.starts_with(&format!(
+            "{} of {} samples",
+            s.counts.imu_compensated, s.counts.imu_compensated
+        )),
+        "{said}"
+    );
+}

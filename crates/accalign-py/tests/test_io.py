@@ -475,3 +475,21 @@ def test_ctrl_c_stops_a_run_and_leaves_no_file(tmp_path):
     assert lines[0].startswith("interrupted"), run.stdout
     assert lines[1] == "[]", run.stdout  # stopped: a finished run (20M samples) leaves two files
     assert lines[2] == "again 1001", run.stdout
+
+
+def test_replay_mounting_auto_reports_the_fitted_mounting(survey_log):
+    result = accalign.replay(survey_log, mounting="auto", gyros=False)
+    m = result["summary"]["mounting"]
+    assert m["source"] == "auto"
+    # The sample flight's IMU sits in its body within a few tenths of a degree.
+    assert all(abs(a) < 1.0 for a in m["roll_pitch_yaw_deg"]), m
+    assert len(m["sigma_deg"]) == 3 and all(s is None or s > 0 for s in m["sigma_deg"])
+    # The same as the CLI's flag spelling in ROS axes: pitch and yaw change sign.
+    r, p, y = m["roll_pitch_yaw_deg"]
+    assert m["ros_roll_pitch_yaw_deg"] == pytest.approx([r, -p, -y], abs=1e-9)
+    plain = accalign.replay(survey_log, gyros=False)["summary"]["mounting"]
+    assert plain["source"] == "identity" and plain["sigma_deg"] is None
+    with pytest.raises(ValueError, match="mounting"):
+        accalign.replay(survey_log, mounting="sideways")
+    with pytest.raises(ValueError, match="exclude"):
+        accalign.replay(survey_log, mounting="auto", mounting_deg=(0, 0, 90))

@@ -158,6 +158,8 @@ pub struct EngineResult {
     /// The same in batches of [`MOUNTING_BATCH_NS`] of IMU time, for the scatter of
     /// `--mounting auto`.
     pub mounting_batches: Vec<MountingFit>,
+    /// Samples whose attitude was the IMU message's own orientation (no attitude channel).
+    pub imu_orientation_samples: u64,
 }
 
 /// Length of a batch of [`EngineResult::mounting_batches`] (ns of IMU time).
@@ -448,6 +450,9 @@ impl<'a> Engine<'a> {
             None => self.estimator.push(t, &(f - expected), &expected),
         }
         self.result.imu_compensated += 1;
+        if self.roles.attitude.is_none() && imu.attitude.is_some() {
+            self.result.imu_orientation_samples += 1;
+        }
         self.result.norm_sums.0 += f.norm();
         self.result.norm_sums.1 += expected.norm();
         self.result.mounting_fit.push(&f, &expected);

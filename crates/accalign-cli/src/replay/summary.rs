@@ -275,7 +275,7 @@ impl Summary {
                 velocity_topic: topic(&roles.velocity),
                 attitude_topic: topic(&roles.attitude),
                 sensor_axes: axes,
-                frames: frames(opts, roles),
+                frames: frames(opts, roles, r),
                 duration_s: r.span_ns.map_or(0.0, |(a, b)| (b - a) as f64 * 1e-9),
             },
             counts: Counts {
@@ -529,7 +529,10 @@ fn timing_events(stats: &StreamStats, info: &LogInfo) -> BTreeMap<String, u64> {
     out
 }
 
-fn frames(opts: &ReplayOptions, roles: &Roles) -> BTreeMap<String, String> {
+/// What the summary says of an attitude taken from the IMU messages' own orientation.
+const IMU_ORIENTATION_NOTE: &str = "the IMU messages' own orientation (no attitude channel), body in world: an AHRS levels itself with its own accelerometers, so tilt from it is not independent of the triad's errors, and the mounting is not applied to it";
+
+fn frames(opts: &ReplayOptions, roles: &Roles, r: &EngineResult) -> BTreeMap<String, String> {
     let mut f = BTreeMap::new();
     let chosen = [
         Some(&roles.imu),
@@ -543,7 +546,9 @@ fn frames(opts: &ReplayOptions, roles: &Roles) -> BTreeMap<String, String> {
             c.kind.frame_note(c.role).to_owned(),
         );
     }
-    if roles.attitude.is_none() {
+    if roles.attitude.is_none() && r.imu_orientation_samples > 0 {
+        f.insert("attitude".into(), IMU_ORIENTATION_NOTE.into());
+    } else if roles.attitude.is_none() {
         let platform = match opts.platform {
             super::Platform::Ned => {
                 "none: the IMU's own orientation, else a level platform aligned with NED"
@@ -563,6 +568,12 @@ fn physics_warnings(
     est: &AlignmentEstimate,
 ) -> Vec<String> {
     let mut w = Vec::new();
+    if r.imu_orientation_samples > 0 {
+        w.push(format!(
+            "{} of {} samples take their attitude from the IMU's own orientation: tilt misalignment and horizontal bias estimated against an AHRS that levels itself with the same accelerometers are not independent of them",
+            r.imu_orientation_samples, r.imu_compensated
+        ));
+    }
     if let Verdict::Poor(why) = mounting::check(&opts.mounting, &r.mounting_fit, r.sensor_axes) {
         w.push(why);
     }
