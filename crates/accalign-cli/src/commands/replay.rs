@@ -159,7 +159,9 @@ pub struct ReplayArgs {
     /// Rotation of the IMU's axes in the body whose attitude the log gives, as ROLL,PITCH,YAW
     /// in degrees (3-2-1 sequence) between FRD axes (x forward, y right, z down), e.g. 0,0,90 for
     /// an IMU turned to the right; or `auto`: found from the data by a first pass (gravity for
-    /// the tilt, horizontal accelerations for the heading) and reported with its 1-sigma. The
+    /// the tilt, horizontal accelerations for the heading) and reported with its 1-sigma.
+    /// Without this flag or --mounting-ros, the log's /tf_static (and /tf) transforms from the
+    /// IMU's frame_id to the attitude's body (base_link) give it, else the identity. The
     /// replay refuses (exit 65) a mounting that disagrees with the data by more than 10° of tilt
     /// or 45° of heading, naming one that fits.
     #[arg(long, value_name = "ROLL,PITCH,YAW|auto", value_parser = parse_mounting_flag, allow_hyphen_values = true)]
