@@ -318,9 +318,7 @@ impl BatchScores {
         if self.batches() < 5 {
             return sigma;
         }
-        let (h, g) = acc.normal_equations(sel);
-        let (h_obs, _) = restrict(&h, &g, &est.observability());
-        let robust = self.0.sigma(&pseudo_inverse(&h_obs));
+        let robust = self.0.sigma(&observable_inverse(acc, est, sel));
         core::array::from_fn(|i| {
             if sigma[i].is_nan() {
                 f64::NAN
@@ -329,6 +327,34 @@ impl BatchScores {
             }
         })
     }
+
+    /// The correlation matrix of `est` (the solver's order, [`AlignmentEstimate::states`]):
+    /// of the batch sandwich with 5 batches or more, else of the white-noise covariance; NaN in
+    /// the rows and columns of states not estimated or not observable (theory §9.8).
+    pub fn correlation(
+        &self,
+        acc: &AlignmentAccumulator,
+        est: &AlignmentEstimate,
+        sel: &StateSelection,
+    ) -> SMatrix<f64, STATES, STATES> {
+        let p = observable_inverse(acc, est, sel);
+        if self.batches() < 5 {
+            lsq::correlation(&p)
+        } else {
+            lsq::correlation(&self.0.covariance(&p))
+        }
+    }
+}
+
+/// The inverse information of the states `est` calls observable (zero elsewhere).
+fn observable_inverse(
+    acc: &AlignmentAccumulator,
+    est: &AlignmentEstimate,
+    sel: &StateSelection,
+) -> Info {
+    let (h, g) = acc.normal_equations(sel);
+    let (h_obs, _) = restrict(&h, &g, &est.observability());
+    pseudo_inverse(&h_obs)
 }
 
 /// Row `axis` of the Jacobian of `y = b + μ × f + diag(f) s` with respect to `(b, μ, s)`.

@@ -36,6 +36,7 @@ pub mod calibration_multi;
 pub mod compensate;
 pub mod earth;
 pub mod frames;
+pub mod fusion;
 pub mod gravity;
 pub mod lsq;
 pub mod math;

@@ -120,7 +120,25 @@ impl<const N: usize> Sandwich<N> {
     /// The 1-sigma of each state from `p meat p`, `p` the (pseudo-)inverse information of the
     /// observable states (m/s², rad … in the states' units).
     pub fn sigma(&self, p: &SMatrix<f64, N, N>) -> [f64; N] {
-        let cov = p * self.meat * p;
+        let cov = self.covariance(p);
         core::array::from_fn(|i| sqrt(cov[(i, i)].max(0.0)))
     }
+
+    /// The covariance `p meat p` (the states' units squared).
+    pub fn covariance(&self, p: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        p * self.meat * p
+    }
+}
+
+/// The correlation matrix of the covariance `cov`: `cov_ij / sqrt(cov_ii cov_jj)`, NaN in the
+/// rows and columns of states whose variance is not positive (not estimated, not observable).
+pub fn correlation<const N: usize>(cov: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    SMatrix::from_fn(|i, j| {
+        let (a, b) = (cov[(i, i)], cov[(j, j)]);
+        if a > 0.0 && b > 0.0 {
+            (cov[(i, j)] / sqrt(a * b)).clamp(-1.0, 1.0)
+        } else {
+            f64::NAN
+        }
+    })
 }
