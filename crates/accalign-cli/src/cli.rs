@@ -36,7 +36,7 @@ pub enum Command {
     /// Compensate an MCAP log for the motion of its base and estimate the triad's bias and
     /// mounting misalignment (the main job).
     #[command(long_about = crate::commands::replay::REPLAY_ABOUT)]
-    Replay(crate::commands::replay::ReplayArgs),
+    Replay(Box<crate::commands::replay::ReplayArgs>),
     /// Show what a log holds: channels, time span, the channel and frame of each input role,
     /// static intervals of the IMU and their |f| against WGS-84 normal gravity.
     #[command(long_about = INSPECT_ABOUT)]

@@ -41,6 +41,21 @@ impl ExitClass {
             ExitClass::Interrupted => 130,
         }
     }
+
+    /// The class of exit code `code`, if it is one of conventions §6.
+    pub fn from_code(code: u8) -> Option<Self> {
+        [
+            ExitClass::Internal,
+            ExitClass::Usage,
+            ExitClass::Channel,
+            ExitClass::DataError,
+            ExitClass::NoInput,
+            ExitClass::CantCreate,
+            ExitClass::Interrupted,
+        ]
+        .into_iter()
+        .find(|c| c.code() == code)
+    }
 }
 
 /// A failure of a command: what went wrong (one line) and which exit code it deserves.

@@ -21,6 +21,7 @@
 //! | [`progress`] | progress bar on stderr |
 //! | [`output`] | atomic files, output MCAP channels and copies, the MCAP writer thread |
 //! | [`replay`] | the replay engine: navigation at IMU stamps, compensation, estimation, output |
+//! | [`campaign`] | many logs: plan, parallel replays, per-log records, the table and the fusion |
 //! | [`interrupt`] | Ctrl-C handling (exit 130, no partial output) |
 //! | [`simulate`] | scenario files, trajectory on WGS-84, sensor models, simulated MCAP + truth JSON |
 //! | [`readers`] | PSINS and CSV IMU text files |
@@ -32,6 +33,7 @@
 #![deny(missing_docs)]
 
 pub mod calibration;
+pub mod campaign;
 pub mod cli;
 pub mod commands;
 pub mod error;

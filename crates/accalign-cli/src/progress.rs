@@ -44,3 +44,42 @@ impl Progress {
         self.bar.finish_and_clear();
     }
 }
+
+/// The bar of a campaign: bytes of the logs done, the logs in progress, the throughput.
+pub struct CampaignProgress {
+    bar: ProgressBar,
+}
+
+impl CampaignProgress {
+    /// A bar over `total_bytes` of logs, hidden unless `enabled`.
+    pub fn new(enabled: bool, total_bytes: u64) -> Self {
+        if !enabled {
+            return Self {
+                bar: ProgressBar::hidden(),
+            };
+        }
+        let bar = ProgressBar::new(total_bytes);
+        let template =
+            "{msg} [{bar:30}] {binary_bytes}/{binary_total_bytes} ({binary_bytes_per_sec}, {eta})";
+        if let Ok(style) = ProgressStyle::with_template(template) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        Self { bar }
+    }
+
+    /// Log `index` of `count` (its file name `name`) is being replayed.
+    pub fn start(&self, index: usize, count: usize, name: &str) {
+        self.bar
+            .set_message(format!("log {}/{count} {name}", index + 1));
+    }
+
+    /// A log of `bytes` is done.
+    pub fn done(&self, bytes: u64) {
+        self.bar.inc(bytes);
+    }
+
+    /// Removes the bar.
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}

@@ -42,7 +42,8 @@ pub const JOINT_STATES: usize = 16;
 
 /// The joint state vector (theory §12.1).
 pub type JointVector = SVector<f64, JOINT_STATES>;
-type JointMatrix = SMatrix<f64, JOINT_STATES, JOINT_STATES>;
+/// A matrix over the joint states.
+pub type JointMatrix = SMatrix<f64, JOINT_STATES, JOINT_STATES>;
 
 /// Index of the first state of each group in the joint vector.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,5 +1,6 @@
 //! The fusion of many logs' estimates (theory §14) against closed forms and a joint least
 //! squares over all logs' rows solved independently.
+#![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use accalign_core::fusion::{CHI2_99, Contribution, FUSED_STATES, Fusion};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};

@@ -8,10 +8,12 @@ use accalign_core::motion::DModel;
 use clap::Args;
 
 use super::Context;
+use crate::campaign::{self, Campaign, FuseOptions, GroupBy};
 use crate::cli::{Format, InputArgs, named, parse_position, parse_positive_seconds};
-use crate::error::{Error, Result, write_stdout};
+use crate::error::{Error, ExitClass, Result, write_stdout};
 use crate::msg::sample::GeoPosition;
 use crate::output::AtomicOutput;
+use crate::progress::CampaignProgress;
 use crate::replay::mounting::{self, MountingSource};
 use crate::replay::output::{OutputChannel, OutputCompression, OutputOptions, RecordEncoding};
 use crate::replay::summary::Summary;
@@ -115,11 +117,38 @@ fn platform_help(p: Platform) -> &'static str {
 /// Arguments of `accalign replay`.
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
-    /// The MCAP log to replay (read only).
-    pub log: PathBuf,
-    /// Output MCAP [default: LOG with the extension .accalign.mcap, beside it].
+    /// The MCAP log(s) to replay (read only). With several, or with --dir, each is replayed on
+    /// its own (see CAMPAIGNS below).
+    #[arg(value_name = "LOG", required_unless_present = "dir")]
+    pub logs: Vec<PathBuf>,
+    /// Also replay every *.mcap below this directory (recursively; replay outputs
+    /// *.accalign.mcap are skipped).
+    #[arg(long, value_name = "DIR")]
+    pub dir: Option<PathBuf>,
+    /// Output MCAP of a single log [default: LOG with the extension .accalign.mcap, beside it].
     #[arg(short, long, value_name = "OUT.mcap")]
     pub output: Option<PathBuf>,
+    /// Campaign: logs replayed at once [default: the number of cores].
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub jobs: Option<u16>,
+    /// Campaign: write each output (and its summary NAME.accalign.json) in this directory
+    /// instead of beside its log.
+    #[arg(long, value_name = "DIR")]
+    pub output_dir: Option<PathBuf>,
+    /// Campaign: write the table, one row per log, as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub table: Option<PathBuf>,
+    /// Campaign: fuse the logs of each installation (--group-by) into one misalignment with
+    /// its 1-sigma, and test every log against the others (χ², 99 %).
+    #[arg(long)]
+    pub fuse: bool,
+    /// With --fuse: a bias per log (biases change between power cycles); false shares one.
+    #[arg(long, value_name = "BOOL", default_value_t = true, action = clap::ArgAction::Set)]
+    pub per_log_bias: bool,
+    /// With --fuse: the installations: all (one), frame (the IMU messages' frame_id) or dir:N
+    /// (the directory N levels above each log, 1 its own).
+    #[arg(long, value_name = "KEY", default_value = "all", value_parser = GroupBy::parse)]
+    pub group_by: GroupBy,
     /// Overwrite an existing output file.
     #[arg(long)]
     pub force: bool,
@@ -283,7 +312,8 @@ impl ReplayArgs {
     pub fn options(&self, ctx: &Context) -> Result<ReplayOptions> {
         let ns =
             |what: &str, s: f64| seconds_ns(s).map_err(|e| Error::usage(format!("--{what}: {e}")));
-        let mut o = ReplayOptions::new(self.log.clone());
+        let first = self.logs.first().cloned().unwrap_or_default();
+        let mut o = ReplayOptions::new(first);
         o.overrides = self.input.overrides();
         o.position = self.position;
         (o.mounting, o.mounting_source) = match (self.mounting, self.mounting_ros) {
@@ -317,19 +347,30 @@ impl ReplayArgs {
         Ok(o)
     }
 
-    /// The output path: `--output`, else the log's name with `.accalign.mcap`.
-    pub fn output_path(&self) -> PathBuf {
-        self.output
-            .clone()
-            .unwrap_or_else(|| default_output(&self.log))
+    /// The output path of a single log: `--output`, else the log's name with `.accalign.mcap`.
+    pub fn output_path(&self, log: &Path) -> PathBuf {
+        self.output.clone().unwrap_or_else(|| default_output(log))
+    }
+
+    /// Whether these arguments ask for a campaign (several logs, or a campaign flag).
+    fn is_campaign(&self) -> bool {
+        self.logs.len() > 1
+            || self.dir.is_some()
+            || self.table.is_some()
+            || self.fuse
+            || self.output_dir.is_some()
+            || self.jobs.is_some()
     }
 }
 
 /// Runs `accalign replay`.
 pub fn run(ctx: &Context, args: &ReplayArgs) -> Result<()> {
     crate::interrupt::install();
+    if args.is_campaign() {
+        return run_campaign(ctx, args);
+    }
     let opts = args.options(ctx)?;
-    let target = args.output_path();
+    let target = args.output_path(&opts.input);
     let (out, summary) = run_to_temporary(&opts, &target, args.force, None)?;
     let summary_file = args
         .summary
@@ -353,6 +394,78 @@ fn print_summary(summary: &Summary, format: Format, target: &Path) -> Result<()>
         Format::Json => {
             let text = serde_json::to_string_pretty(summary)
                 .map_err(|e| Error::internal(e.to_string()))?;
+            write_stdout(&format!("{text}\n"))
+        }
+    }
+}
+
+/// Runs `accalign replay` on many logs: the plan, the replays on `--jobs` threads, the table
+/// and the fusion; exit with the largest exit code of the logs.
+fn run_campaign(ctx: &Context, args: &ReplayArgs) -> Result<()> {
+    if args.output.is_some() || args.summary.is_some() {
+        return Err(Error::usage(
+            "--output and --summary name one log's files; with several logs use --output-dir \
+             (each summary is written beside its output as NAME.accalign.json) and --table",
+        ));
+    }
+    let mut logs = args.logs.clone();
+    if let Some(dir) = &args.dir {
+        logs.extend(campaign::find_logs(dir)?);
+    }
+    if let Some(dir) = &args.output_dir {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| Error::cant_create(format!("{}: {e}", dir.display())))?;
+    }
+    let planned = campaign::plan(&logs, args.output_dir.as_deref());
+    let template = args.options(ctx)?;
+    let jobs = args.jobs.map_or_else(default_jobs, usize::from);
+    let bytes = planned
+        .iter()
+        .map(|p| std::fs::metadata(&p.log).map_or(0, |m| m.len()))
+        .sum();
+    let progress = CampaignProgress::new(ctx.progress, bytes);
+    let records = campaign::run::run(&template, &planned, jobs, args.force, &progress);
+    let fuse = args.fuse.then(|| FuseOptions {
+        per_log_bias: args.per_log_bias,
+        group_by: args.group_by.clone(),
+    });
+    let table = campaign::tabulate(records, fuse.as_ref());
+    if let Some(path) = &args.table {
+        let file = AtomicOutput::create(path, true)?;
+        std::io::Write::write_all(&mut file.file(), table.csv()?.as_bytes())
+            .map_err(|e| Error::cant_create(format!("{}: {e}", path.display())))?;
+        file.commit(true)?;
+    }
+    print_campaign(&table, args.format)?;
+    let failed = table
+        .rows
+        .iter()
+        .filter(|r| r.record.exit_code != 0)
+        .count();
+    match ExitClass::from_code(table.exit_code) {
+        None => Ok(()),
+        Some(class) => Err(Error::new(
+            class,
+            format!(
+                "{failed} of {} logs failed (the largest exit code is {}); each row of the table names its error",
+                table.rows.len(),
+                table.exit_code
+            ),
+        )),
+    }
+}
+
+/// The number of cores, at least one.
+fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+fn print_campaign(table: &Campaign, format: Format) -> Result<()> {
+    match format {
+        Format::Text => write_stdout(&table.text()),
+        Format::Json => {
+            let text =
+                serde_json::to_string_pretty(table).map_err(|e| Error::internal(e.to_string()))?;
             write_stdout(&format!("{text}\n"))
         }
     }

@@ -160,6 +160,8 @@ pub struct EngineResult {
     pub mounting_batches: Vec<MountingFit>,
     /// Samples whose attitude was the IMU message's own orientation (no attitude channel).
     pub imu_orientation_samples: u64,
+    /// The `frame_id` of the first IMU message (empty for logs without one).
+    pub imu_frame_id: Option<String>,
 }
 
 /// Length of a batch of [`EngineResult::mounting_batches`] (ns of IMU time).
@@ -262,6 +264,9 @@ impl<'a> Engine<'a> {
             self.result.imu_messages += 1;
             if let Ok(s) = imu {
                 self.result.sensor_axes = s.sensor_axes;
+                if self.result.imu_frame_id.is_none() {
+                    self.result.imu_frame_id = Some(s.frame_id.clone());
+                }
                 self.pending.push_back((s, item.message));
             }
         }

@@ -6,6 +6,8 @@ use accalign_core::alignment::{
     AlignmentAccumulator, AlignmentBounds, AlignmentEstimate, BatchScores, STATES, StateSelection,
 };
 use accalign_core::frames::{Body, Vector};
+use accalign_core::fusion::FUSED_STATES;
+use nalgebra::SMatrix;
 
 use accalign_core::transfer::JOINT_STATES;
 
@@ -32,6 +34,18 @@ pub struct FinalEstimate {
     pub method: Choice,
     /// The states only the gyros give, when they were used (theory §12).
     pub gyros: Option<GyroStates>,
+    /// Correlation of bias and misalignment (b ×3, μ ×3, body FRD; NaN for a state not
+    /// observable), of the covariance the 1-sigma come from (theory §9.8, §14).
+    pub correlation: Correlation,
+}
+
+/// The correlation matrix of bias and misalignment, [`FUSED_STATES`] square.
+pub type Correlation = [[f64; FUSED_STATES]; FUSED_STATES];
+
+/// The bias-and-misalignment block of a correlation matrix in the solvers' order (both start
+/// with b, μ).
+fn fused_block<const N: usize>(c: &SMatrix<f64, N, N>) -> Correlation {
+    core::array::from_fn(|i| core::array::from_fn(|j| c[(i, j)]))
 }
 
 /// The states of the estimate with gyros beyond the accelerometer's (theory §12.5).
@@ -57,6 +71,7 @@ impl FinalEstimate {
         method: Choice,
     ) -> Self {
         Self {
+            correlation: fused_block(&estimate.correlation),
             estimate: estimate.accel,
             active: core::array::from_fn(|i| active[i]),
             solve_failure,
@@ -135,7 +150,13 @@ impl Estimator {
                 Ok(b) => (self.with_robust_sigma(b.estimate), b.active, None),
                 Err(e) => (self.estimate(), [None; STATES], Some(e.to_string())),
             };
+        let correlation = fused_block(&self.scores.correlation(
+            &self.accumulator,
+            &estimate,
+            &self.states,
+        ));
         FinalEstimate {
+            correlation,
             estimate,
             active,
             solve_failure,

@@ -11,12 +11,13 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
 use accalign_core::alignment::{AlignmentEstimate, STATES, StateGroup};
+use accalign_core::fusion::FUSED_STATES;
 use accalign_core::gravity::{MGAL_MPS2, STANDARD_GRAVITY_MPS2};
 use serde::Serialize;
 
 use super::ReplayOptions;
 use super::engine::{EngineResult, Rejected, TermStats, scale_mismatch};
-use super::estimator::{FinalEstimate, GyroStates};
+use super::estimator::{Correlation, FinalEstimate, GyroStates};
 use super::mounting::{self, MountingReport, MountingSource, Verdict};
 use super::records::in_sensor_axes;
 use crate::error::Result;
@@ -58,6 +59,8 @@ pub struct InputSummary {
     pub velocity_topic: Option<String>,
     /// Attitude topic, if any.
     pub attitude_topic: Option<String>,
+    /// The `frame_id` of the input IMU messages (of the first one), null without IMU samples.
+    pub imu_frame_id: Option<String>,
     /// Axes of the input IMU messages (`FLU` for ROS).
     pub sensor_axes: Axes,
     /// The frame each input was taken to be in.
@@ -119,6 +122,10 @@ pub struct Estimate {
     /// Per state (`misalignment_x`, `gyro_bias_z`, `time_offset`, …; axes of the input), why it
     /// is or is not observable; with gyros only.
     pub observability_reason: BTreeMap<String, String>,
+    /// Correlation of bias x, y, z and misalignment x, y, z (rows and columns in that order,
+    /// axes of the input), null in the rows of states not observable: with the 1-sigma it is
+    /// the covariance that `replay --fuse` combines (theory §14).
+    pub correlation: [[Option<f64>; FUSED_STATES]; FUSED_STATES],
 }
 
 /// Residuals.
@@ -199,6 +206,19 @@ fn topic(r: &Option<RoleChoice>) -> Option<String> {
     r.as_ref().map(|c| c.topic.clone())
 }
 
+/// The bias-and-misalignment correlation (body FRD) in the input's `axes`: the FLU y and z
+/// components change sign, so their correlations with x do.
+fn correlation_in_axes(c: &Correlation, axes: Axes) -> [[Option<f64>; FUSED_STATES]; FUSED_STATES] {
+    let signs = in_sensor_axes([1.0; 3], axes);
+    let sign = |i: usize| signs[i % 3];
+    core::array::from_fn(|i| {
+        core::array::from_fn(|j| {
+            let v = c[i][j] * sign(i) * sign(j);
+            v.is_finite().then_some(v)
+        })
+    })
+}
+
 /// A group's values in the input's `axes` and its 1-sigma (none where not observable).
 fn triple(g: &StateGroup, axes: Axes) -> ([f64; 3], [Option<f64>; 3]) {
     let x = in_sensor_axes(g.value, axes);
@@ -274,6 +294,7 @@ impl Summary {
                 },
                 velocity_topic: topic(&roles.velocity),
                 attitude_topic: topic(&roles.attitude),
+                imu_frame_id: r.imu_frame_id.clone(),
                 sensor_axes: axes,
                 frames: frames(opts, roles, r),
                 duration_s: r.span_ns.map_or(0.0, |(a, b)| (b - a) as f64 * 1e-9),
@@ -303,6 +324,7 @@ impl Summary {
                 method: fin.method.name(),
                 method_reason: fin.method.reason.clone(),
                 observability_reason: gyro.as_ref().map(|g| g.reasons.clone()).unwrap_or_default(),
+                correlation: correlation_in_axes(&fin.correlation, axes),
             },
             residual: Residual {
                 rms_mps2: est.residual_rms_mps2,

@@ -12,11 +12,11 @@ use std::collections::VecDeque;
 use accalign_core::Ellipsoid;
 use accalign_core::alignment::{AlignmentEstimate, StateGroup};
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
-use accalign_core::lsq::Sandwich;
+use accalign_core::lsq::{self, Sandwich};
 use accalign_core::motion::{NavState, earth_rate_ned, transport_rate_ned};
 use accalign_core::transfer::{
-    AccelRows, AttitudeMatcher, AttitudeStep, Feedback, JOINT_STATES, JointState, LagCorrelator,
-    LagPeak, MatchOutcome, TransferAccumulator, TransferSelection, TransferSolution,
+    AccelRows, AttitudeMatcher, AttitudeStep, Feedback, JOINT_STATES, JointMatrix, JointState,
+    LagCorrelator, LagPeak, MatchOutcome, TransferAccumulator, TransferSelection, TransferSolution,
     coning_increment, lever_arm_matrix, rate_increment, rotation_from_vector, vector_from_rotation,
 };
 use nalgebra::Vector3;
@@ -140,6 +140,9 @@ pub struct TransferEstimate {
     pub batches: u64,
     /// Per state of the joint vector, why it is or is not observable.
     pub reasons: Vec<(String, String)>,
+    /// Correlation of the joint states, of the sandwich when it has enough batches, else of
+    /// the white-noise covariance (NaN for states not observable).
+    pub correlation: JointMatrix,
 }
 
 impl Transfer {
@@ -358,8 +361,13 @@ impl Transfer {
             sandwich.push(&b.score(sol), 1.0);
             sandwich.end_batch();
         }
-        let robust =
-            (sandwich.batches() >= MIN_BATCHES).then(|| sandwich.sigma(&sol.covariance_unit));
+        let trusted = sandwich.batches() >= MIN_BATCHES;
+        let robust = trusted.then(|| sandwich.sigma(&sol.covariance_unit));
+        let correlation = lsq::correlation(&if trusted {
+            sandwich.covariance(&sol.covariance_unit)
+        } else {
+            sol.covariance_unit
+        });
         let sigma: [f64; JOINT_STATES] = core::array::from_fn(|i| match robust {
             Some(r) if sol.sigma[i].is_finite() => sol.sigma[i].max(r[i]),
             _ => sol.sigma[i],
@@ -391,6 +399,7 @@ impl Transfer {
             counts: (n_accel, n_attitude),
             batches: sandwich.batches(),
             reasons: reasons(sol, &self.opts.selection),
+            correlation,
         }
     }
 }
