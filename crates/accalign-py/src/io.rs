@@ -14,16 +14,19 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::Duration;
 
+use accalign_cli::campaign::run::replay_one;
+use accalign_cli::campaign::{FuseOptions, GroupBy, LogRecord, Planned, plan, tabulate};
 use accalign_cli::input::RoleOverrides;
 use accalign_cli::replay::arrays::ArraySink;
 use accalign_cli::replay::mounting::MountingSource;
 use accalign_cli::replay::{
-    NavOptions, ReplayOptions, fixed_position, mounting_from_degrees, run_to_file, seconds_ns,
+    NavOptions, ReplayOptions, default_output, fixed_position, mounting_from_degrees, run_to_file,
+    seconds_ns,
 };
 use accalign_cli::simulate::sensor::{GnssReading, ImuReading};
 use accalign_cli::simulate::trajectory::TruthSample;
 use accalign_cli::simulate::{Files, Observer, Source, default_truth_path, run as run_simulation};
-use accalign_cli::{Error, interrupt};
+use accalign_cli::{Error, ExitClass, interrupt};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
 use pyo3::prelude::*;
@@ -172,7 +175,7 @@ fn replay_arrays<'py>(py: Python<'py>, sink: ArraySink) -> PyResult<Bound<'py, P
     gap_limit_s=1.0, max_bias=0.5, max_misalignment_deg=5.0, scale_factors=false,
     mounting_deg=None, alignment_period_s=1.0, gravity_model="closed_form", d_model="exact",
     gyros=true, max_time_offset_s=0.5, lever_arm_m=None, estimate_lever_arm=false,
-    mounting_auto=false
+    mounting_auto=false, record=false, refused=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn replay<'py>(
@@ -201,7 +204,9 @@ pub fn replay<'py>(
     lever_arm_m: Option<(f64, f64, f64)>,
     estimate_lever_arm: bool,
     mounting_auto: bool,
-) -> PyResult<(Bound<'py, PyDict>, String)> {
+    record: bool,
+    refused: Option<String>,
+) -> PyResult<(Option<Bound<'py, PyDict>>, String)> {
     let mut opts = ReplayOptions::new(path);
     opts.overrides = RoleOverrides {
         imu_topic,
@@ -254,6 +259,9 @@ pub fn replay<'py>(
         opts.lever_arm_m = [x, y, z];
     }
     opts.estimate_lever_arm = estimate_lever_arm;
+    if record {
+        return campaign_record(py, opts, output, force, refused).map(|r| (None, r));
+    }
     let (sink, summary) = run_interruptible(py, move || {
         let mut sink = ArraySink::default();
         let summary = match &output {
@@ -264,7 +272,77 @@ pub fn replay<'py>(
             .map_err(|e| Error::internal(format!("serialising the summary: {e}")))?;
         Ok((sink, json))
     })?;
-    Ok((replay_arrays(py, sink)?, summary))
+    Ok((Some(replay_arrays(py, sink)?), summary))
+}
+
+/// One log of a campaign ([`accalign_cli::campaign::run::replay_one`]): replayed into
+/// `output` (default beside the log) with its summary, or refused with `refused` (exit 73);
+/// the record as JSON, the log's failure inside it.
+fn campaign_record(
+    py: Python<'_>,
+    opts: ReplayOptions,
+    output: Option<PathBuf>,
+    force: bool,
+    refused: Option<String>,
+) -> PyResult<String> {
+    let planned = Planned {
+        output: output.unwrap_or_else(|| default_output(&opts.input)),
+        log: opts.input.clone(),
+        refused: refused.map(Error::cant_create),
+    };
+    let record = run_interruptible(py, move || Ok(replay_one(&opts, &planned, force)))?;
+    if record.exit_code == ExitClass::Interrupted.code() {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            record.error.unwrap_or_default(),
+        ));
+    }
+    serde_json::to_string(&record).map_err(|e| CoreError(format!("internal: {e}")).into())
+}
+
+/// The plan of a campaign ([`accalign_cli::campaign::plan`]): per log, sorted, its output and
+/// why it is refused (another log's output), if it is.
+#[pyfunction]
+#[pyo3(signature = (paths, output_dir=None))]
+pub fn campaign_plan(
+    paths: Vec<PathBuf>,
+    output_dir: Option<PathBuf>,
+) -> Vec<(String, String, Option<String>)> {
+    plan(&paths, output_dir.as_deref())
+        .into_iter()
+        .map(|p| {
+            (
+                p.log.display().to_string(),
+                p.output.display().to_string(),
+                p.refused.map(|e| e.message().to_owned()),
+            )
+        })
+        .collect()
+}
+
+/// The table of a campaign's records (JSON texts, any order) as CSV and as the campaign's
+/// JSON ([`accalign_cli::campaign::tabulate`]), fused per group when `fuse`.
+#[pyfunction]
+#[pyo3(signature = (records, fuse=false, per_log_bias=true, group_by="all"))]
+pub fn campaign_table(
+    records: Vec<String>,
+    fuse: bool,
+    per_log_bias: bool,
+    group_by: &str,
+) -> PyResult<(String, String)> {
+    let group_by = GroupBy::parse(group_by).map_err(|e| invalid("group_by", e))?;
+    let records = records
+        .iter()
+        .map(|r| serde_json::from_str::<LogRecord>(r))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| invalid("records", e.to_string()))?;
+    let fuse = fuse.then_some(FuseOptions {
+        per_log_bias,
+        group_by,
+    });
+    let table = tabulate(records, fuse.as_ref());
+    let csv = table.csv().map_err(cli_error)?;
+    let json = serde_json::to_string(&table).map_err(|e| CoreError(format!("internal: {e}")))?;
+    Ok((csv, json))
 }
 
 /// The simulated samples as columns (vectors in the IMU's body FRD axes or NED).

@@ -52,7 +52,7 @@ mod _accalign {
         theta, tilt, two_position, two_position_sigma, worst_case_sensitivities,
     };
     #[pymodule_export]
-    use crate::io::{replay, simulate};
+    use crate::io::{campaign_plan, campaign_table, replay, simulate};
     use accalign_cli::replay::Platform;
     use accalign_cli::simulate::writer::Format as LogFormat;
     use accalign_core::gravity::GravityModel;

@@ -84,6 +84,7 @@ from ._vertical import (
 )
 
 from ._io import LOG_FORMATS, PLATFORMS, ChannelError, replay, simulate
+from ._campaign import replay_many
 
 
 __all__ = [
@@ -144,5 +145,6 @@ __all__ = [
     "LOG_FORMATS",
     "ChannelError",
     "replay",
+    "replay_many",
     "simulate",
 ]

@@ -28,6 +28,8 @@ __all__ = [
     "ChannelError",
     "Compensator",
     "allocate",
+    "campaign_plan",
+    "campaign_table",
     "d_terms",
     "ecef_to_geodetic",
     "eotvos",
@@ -42,6 +44,8 @@ __all__ = [
     "orientation_function",
     "paper_to_ned",
     "radii",
+    "campaign_plan",
+    "campaign_table",
     "replay",
     "sensitivities",
     "simulate",
@@ -260,13 +264,30 @@ def replay(
     lever_arm_m: Optional[Tuple[float, float, float]] = None,
     estimate_lever_arm: bool = False,
     mounting_auto: bool = False,
-) -> Tuple[Dict[str, Any], str]:
+    record: bool = False,
+    refused: Optional[str] = None,
+) -> Tuple[Optional[Dict[str, Any]], str]:
     """``accalign replay`` of the log ``path`` with the options of ``ReplayOptions`` by
     keyword (``position`` deg, deg, m; ``window_s``, ``gap_limit_s``, ``alignment_period_s``
     s; ``max_bias`` m/s²; ``max_misalignment_deg`` and ``mounting_deg`` degrees) → (the
     per-sample arrays and ``"alignment"`` of ``accalign.replay``, the summary as JSON text);
     writes ``output`` as the CLI does. GIL released; errors by the CLI's exit class
-    (``accalign._io``)."""
+    (``accalign._io``). With ``record``: one log of a campaign, its output (default beside
+    it) and summary written, or refused with the message ``refused`` (exit 73) → (None, the
+    campaign record as JSON); the log's failure is inside the record, not raised (except
+    Ctrl-C)."""
+
+def campaign_plan(
+    paths: List[_Path], output_dir: Optional[_Path] = None
+) -> List[Tuple[str, str, Optional[str]]]:
+    """The logs sorted and deduplicated, each with its output and, when another log already
+    has that output, the message of its refusal (``accalign-cli`` ``campaign::plan``)."""
+
+def campaign_table(
+    records: List[str], fuse: bool = False, per_log_bias: bool = True, group_by: str = "all"
+) -> Tuple[str, str]:
+    """The campaign records (JSON, any order) → (the table as CSV, the campaign as JSON with
+    ``rows``, ``fused`` and ``exit_code``), fused per group when ``fuse`` (theory §14)."""
 
 def simulate(
     *,

@@ -261,6 +261,61 @@ def replay(
         _path("path", path),
         output=_optional_path("output", output),
         force=_flag("force", force),
+        **_replay_options(
+            copy_input=copy_input,
+            position=position,
+            imu_topic=imu_topic,
+            fix_topic=fix_topic,
+            velocity_topic=velocity_topic,
+            attitude_topic=attitude_topic,
+            platform=platform,
+            window_s=window_s,
+            gap_limit_s=gap_limit_s,
+            max_bias=max_bias,
+            max_misalignment_deg=max_misalignment_deg,
+            scale_factors=scale_factors,
+            mounting_deg=mounting_deg,
+            alignment_period_s=alignment_period_s,
+            gravity_model=gravity_model,
+            d_model=d_model,
+            gyros=gyros,
+            max_time_offset_s=max_time_offset_s,
+            lever_arm_m=lever_arm_m,
+            estimate_lever_arm=estimate_lever_arm,
+            mounting=mounting,
+        ),
+    )
+    arrays["summary"] = json.loads(summary)
+    return arrays
+
+
+def _replay_options(
+    *,
+    copy_input: Any,
+    position: Any,
+    imu_topic: Any,
+    fix_topic: Any,
+    velocity_topic: Any,
+    attitude_topic: Any,
+    platform: Any,
+    window_s: Any,
+    gap_limit_s: Any,
+    max_bias: Any,
+    max_misalignment_deg: Any,
+    scale_factors: Any,
+    mounting_deg: Any,
+    alignment_period_s: Any,
+    gravity_model: Any,
+    d_model: Any,
+    gyros: Any,
+    max_time_offset_s: Any,
+    lever_arm_m: Any,
+    estimate_lever_arm: Any,
+    mounting: Any,
+) -> Dict[str, Any]:
+    """The options of :func:`replay` (all but ``path``, ``output``, ``force``), checked and
+    converted to the native keyword arguments."""
+    return dict(
         copy_input=_flag("copy_input", copy_input),
         position=_triple("position", position, "(lat_deg, lon_deg, h_m)"),
         imu_topic=_topic("imu_topic", imu_topic),
@@ -283,8 +338,6 @@ def replay(
         estimate_lever_arm=_flag("estimate_lever_arm", estimate_lever_arm),
         mounting_auto=_mounting_auto(mounting, mounting_deg),
     )
-    arrays["summary"] = json.loads(summary)
-    return arrays
 
 
 def _mounting_auto(mounting: Any, mounting_deg: Any) -> bool:
