@@ -15,6 +15,8 @@
 #      profile of the CLI replay (perf if it works here, else valgrind --tool=callgrind); and
 #      the replay with the gyros (attitude matching) against --no-gyros, as a ratio
 #   4. peak RSS of `accalign replay` on a six-minute flight and on the one-hour one (10×)
+#   5. a campaign of 20 copies of the six-minute flight: `replay --dir --jobs 2` against
+#      `--jobs 1` (rounds interleaved), and the peak RSS of each against the single log's
 #
 # Usage: bench/run.sh            (from anywhere; about 10 minutes with the builds)
 #        BENCH_QUICK=1 bench/run.sh   (fewer rounds, shorter criterion runs)
@@ -122,6 +124,37 @@ for log in six_minutes one_hour; do
   done
 done
 
+step "5. campaign: 20 copies of the six-minute flight, --jobs 2 against --jobs 1"
+mkdir -p "$tmp/campaign"
+for i in $(seq -w 1 20); do ln -f "$tmp/six_minutes.mcap" "$tmp/campaign/flight$i.mcap"; done
+python3 - "$accalign" "$tmp" "$replay_rounds" <<'EOF' | tee -a "$results"
+import resource, subprocess, sys, time
+accalign, tmp, rounds = sys.argv[1], sys.argv[2], int(sys.argv[3])
+def cpu():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+def campaign(jobs):
+    cmd = [accalign, "--no-progress", "replay", "--dir", f"{tmp}/campaign", "--jobs", str(jobs),
+           "--output-dir", f"{tmp}/campaign_out", "--force", "--table", f"{tmp}/table{jobs}.csv"]
+    t, c = time.perf_counter(), cpu()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t, cpu() - c
+best = {1: (float("inf"), 0.0), 2: (float("inf"), 0.0)}
+for _ in range(max(rounds, 2)):
+    for jobs in (1, 2):
+        best[jobs] = min(best[jobs], campaign(jobs))
+# one log's replay already runs on more than one core (the output's compression thread): on
+# n cores --jobs can gain at most n / (CPU seconds per wall second of --jobs 1)
+cores = best[1][1] / best[1][0]
+print(f"RESULT campaign.jobs1 seconds={best[1][0]:.3f} cores_used={cores:.3f} bound_2_cores={2 / cores:.3f}")
+print(f"RESULT campaign.jobs2 seconds={best[2][0]:.3f} speedup={best[1][0] / best[2][0]:.3f}")
+EOF
+for jobs in 1 2; do
+  kb="$(peak_rss_kb "$accalign" --no-progress replay --dir "$tmp/campaign" --jobs $jobs --output-dir "$tmp/campaign_out" --force)"
+  echo "RESULT rss.campaign_jobs$jobs peak_rss_kb=$kb" | tee -a "$results"
+done
+cmp "$tmp/table1.csv" "$tmp/table2.csv" && echo "tables of --jobs 1 and --jobs 2: identical"
+
 step "summary (targets)"
 python3 - "$results" <<'EOF'
 import re, sys
@@ -161,6 +194,13 @@ target("replay: with gyros / specific force alone", f"{r:.2f}", r <= 1.5, "<= 1.
 for sfx in ("", "_no_copy"):
     a, b = get(f"rss.six_minutes{sfx}.peak_rss_kb"), get(f"rss.one_hour{sfx}.peak_rss_kb")
     target(f"peak RSS 1 h / 6 min{sfx.replace('_', ' ')}", f"{b / a:.2f} ({a / 1024:.1f} -> {b / 1024:.1f} MiB)", b <= 1.2 * a, "<= 1.2x")
+s = get("campaign.jobs2.speedup")
+bound = get("campaign.jobs1.bound_2_cores")
+target("campaign of 20 logs: --jobs 2 speed-up over --jobs 1", f"{s:.2f}x (bound {bound:.2f}x)", s >= 1.7, ">= 1.7x")
+one = get("rss.six_minutes.peak_rss_kb")
+for jobs in (1, 2):
+    kb = get(f"rss.campaign_jobs{jobs}.peak_rss_kb")
+    target(f"campaign --jobs {jobs}: peak RSS per job / one log", f"{kb / jobs / one:.2f} ({kb / 1024:.1f} MiB)", kb / jobs <= 1.2 * one, "<= 1.2x")
 w = max(len(r[0]) for r in rows)
 for what, value, verdict, goal in rows:
     print(f"{what:<{w}}  {value:>28}  {goal:>10}  {verdict}")

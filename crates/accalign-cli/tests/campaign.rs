@@ -1,4 +1,4 @@
-//! `accalign replay` on many logs (theory §14, conventions §5.8): a simulated campaign of one
+//! `accalign replay` on many logs (theory §14, conventions §5.9): a simulated campaign of one
 //! installation with per-log biases and two logs whose IMU sits 0.5° further rotated, the
 //! fusion and its consistency test, reproducibility across --jobs, and the bad inputs of a
 //! campaign.

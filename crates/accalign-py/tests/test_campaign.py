@@ -1,4 +1,4 @@
-"""accalign.replay_many (conventions §5.8, theory §14): a small simulated campaign of one
+"""accalign.replay_many (conventions §5.9, theory §14): a small simulated campaign of one
 installation with per-log biases replayed on threads and as Dask tasks on a LocalCluster, the
 same table either way, a log with a rotated IMU named, and failures kept in their rows."""
 

@@ -322,6 +322,7 @@ const COLUMNS: &[&str] = &[
     "residual_z_mps2",
     "chi2",
     "dof",
+    "fused",
     "inconsistent",
     "deviation_deg",
     "warnings",
@@ -392,11 +393,12 @@ fn cells(row: &Row) -> Vec<String> {
         }
     }
     match &row.consistency {
-        None => c.extend(std::iter::repeat_n(String::new(), 4)),
+        None => c.extend(std::iter::repeat_n(String::new(), 5)),
         Some(k) => {
             c.push(num(Some(k.chi2)));
             c.push(k.dof.to_string());
-            c.push(k.flagged.to_string());
+            c.push(k.fused.to_string());
+            c.push((k.flagged || !k.fused).to_string());
             c.push(num(Some(k.angle_deg)));
         }
     }
@@ -406,7 +408,7 @@ fn cells(row: &Row) -> Vec<String> {
 }
 
 impl Campaign {
-    /// The table as CSV: a header line, one row per log (conventions §5.8).
+    /// The table as CSV: a header line, one row per log (conventions §5.9).
     pub fn csv(&self) -> Result<String> {
         let mut w = csv::Writer::from_writer(Vec::new());
         let fail = |e: csv::Error| Error::internal(format!("campaign table: {e}"));

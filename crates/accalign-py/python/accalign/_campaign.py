@@ -1,5 +1,5 @@
 """Many logs: :func:`replay_many` replays a campaign or a fleet — ``accalign replay LOG...``
-(conventions §5.8, theory §14) — on this machine's threads or as Dask tasks, and returns the
+(conventions §5.9, theory §14) — on this machine's threads or as Dask tasks, and returns the
 campaign table as a pandas DataFrame with the fused estimate of each installation.
 
 Every log runs the command-line tool's own replay with the GIL released and writes its output
@@ -60,7 +60,7 @@ def replay_many(
     **options: Any,
 ) -> Tuple[Any, List[Dict[str, Any]]]:
     """Replays every log of ``paths`` as :func:`replay` does and tabulates them —
-    ``accalign replay LOG... --table --fuse`` (conventions §5.8).
+    ``accalign replay LOG... --table --fuse`` (conventions §5.9).
 
     Parameters
     ----------
