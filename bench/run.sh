@@ -11,7 +11,8 @@
 #      built by maturin into .venv as scripts/test-all does
 #   3. replay of a one-hour 200 Hz flight (bench/one_hour.toml, simulated here): input and
 #      output messages per second with and without --no-copy-input, and the ratio to a raw
-#      read + CDR decode with the mcap crate (crates/accalign-cli/benches/replay.rs), then a
+#      read + CDR decode with the mcap crate and to the write floor (that read, then the
+#      replay's own output messages written with mcap on one thread; benches/replay.rs), then a
 #      profile of the CLI replay (perf if it works here, else valgrind --tool=callgrind); and
 #      the replay with the gyros (attitude matching) against --no-gyros, as a ratio
 #   4. peak RSS of `accalign replay` on a six-minute flight and on the one-hour one (10×)
@@ -189,6 +190,8 @@ for mode in ("copy_input", "no_copy_input"):
     r = get(f"replay.{mode}.ratio_to_read_decode")
     target(f"replay {mode}: input msgs/s", f"{mps / 1e6:.3f} M", mps >= 1.5e6, ">= 1.5 M/s")
     target(f"replay {mode}: ratio to read+decode", f"{r:.2f}", r <= 2.0, "<= 2.0")
+    f = get(f"replay.{mode}.ratio_to_floor")
+    target(f"replay {mode}: ratio to the write floor (1 thread)", f"{f:.2f}", f <= 0.75, "<= 0.75")
 r = get("replay.gyros.ratio_to_no_gyros")
 target("replay: with gyros / specific force alone", f"{r:.2f}", r <= 1.5, "<= 1.5x")
 for sfx in ("", "_no_copy"):

@@ -11,6 +11,12 @@
 //! output messages per second, and the ratio of each replay's time to the floor's in the same
 //! round (median over `ACCALIGN_BENCH_ROUNDS`, default 3). `ACCALIGN_BENCH_SUMMARY_ONLY=1`
 //! skips criterion.
+//!
+//! The **write floor** (issue 16) is what any program producing the replay's output must do:
+//! the read floor above, then the replay's own output messages (recorded once from a replay,
+//! already encoded) written with the mcap crate at the replay's writer options (compression,
+//! level, chunk size), single-threaded, with and without the input copied. The replay's time
+//! over it (`ratio_to_floor`) says how much of the replay is more than moving those bytes.
 #![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::fs::File;
@@ -23,7 +29,7 @@ use accalign_cli::input::{LogInfo, LogMessage};
 use accalign_cli::msg::ros::{Imu, NavSatFix, QuaternionStamped, RosMessage, TwistStamped};
 use accalign_cli::progress::Progress;
 use accalign_cli::replay::nav::TimeNs;
-use accalign_cli::replay::output::McapSink;
+use accalign_cli::replay::output::{McapSink, OutputCompression, write_options};
 use accalign_cli::replay::records::AlignmentRecord;
 use accalign_cli::replay::{Discard, ReplayOptions, SampleOut, Sink, replay};
 use accalign_cli::simulate::scenario::Scenario;
@@ -95,6 +101,84 @@ fn read_decode(path: &Path, decode: bool) -> Run {
     Run {
         input_messages: n,
         output_messages: 0,
+        seconds: t0.elapsed().as_secs_f64(),
+    }
+}
+
+/// The messages of an MCAP file, already encoded: its channels (topic, message encoding,
+/// schema name, encoding and text) and every message (channel index, log and publish time,
+/// bytes), in file order.
+struct Recorded {
+    channels: Vec<(String, String, String, String, Vec<u8>)>,
+    messages: Vec<(usize, u64, u64, Vec<u8>)>,
+}
+
+fn record(path: &Path) -> Recorded {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut ids = std::collections::BTreeMap::new();
+    let mut rec = Recorded {
+        channels: Vec::new(),
+        messages: Vec::new(),
+    };
+    for m in mcap::MessageStream::new(&bytes).unwrap_or_else(|e| panic!("{e}")) {
+        let m = m.unwrap_or_else(|e| panic!("{e}"));
+        let c = &m.channel;
+        let index = *ids.entry(c.id).or_insert_with(|| {
+            let s = c
+                .schema
+                .as_ref()
+                .unwrap_or_else(|| panic!("{}: no schema", c.topic));
+            let spec = (
+                c.topic.clone(),
+                c.message_encoding.clone(),
+                s.name.clone(),
+                s.encoding.clone(),
+                s.data.to_vec(),
+            );
+            rec.channels.push(spec);
+            rec.channels.len() - 1
+        });
+        rec.messages
+            .push((index, m.log_time, m.publish_time, m.data.to_vec()));
+    }
+    rec
+}
+
+/// The write floor: [`read_decode`] of `log`, then `rec` written to `out` with the replay's
+/// writer options, on this thread.
+fn floor_run(log: &Path, rec: &Recorded, out: &Path) -> Run {
+    let t0 = Instant::now();
+    let read = read_decode(log, true);
+    let file = File::create(out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
+    let mut w = write_options(OutputCompression::Zstd)
+        .create(BufWriter::new(file))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let meta = std::collections::BTreeMap::new();
+    let ids: Vec<u16> = rec
+        .channels
+        .iter()
+        .map(|(topic, encoding, name, schema_encoding, data)| {
+            let schema = w
+                .add_schema(name, schema_encoding, data)
+                .unwrap_or_else(|e| panic!("{e}"));
+            w.add_channel(schema, topic, encoding, &meta)
+                .unwrap_or_else(|e| panic!("{e}"))
+        })
+        .collect();
+    for (sequence, (i, log_time, publish_time, data)) in rec.messages.iter().enumerate() {
+        let header = mcap::records::MessageHeader {
+            channel_id: ids[*i],
+            sequence: sequence as u32,
+            log_time: *log_time,
+            publish_time: *publish_time,
+        };
+        w.write_to_known_channel(&header, data)
+            .unwrap_or_else(|e| panic!("{e}"));
+    }
+    w.finish().unwrap_or_else(|e| panic!("{e}"));
+    Run {
+        input_messages: read.input_messages,
+        output_messages: rec.messages.len() as u64,
         seconds: t0.elapsed().as_secs_f64(),
     }
 }
@@ -218,7 +302,11 @@ fn criterion_benches(c: &mut Criterion, log: &Path, out: &Path) {
 /// Interleaved rounds (floor, replay, replay without copies, …) on `log`.
 fn summary(log: &Path, out: &Path, rounds: usize) {
     let _ = read_decode(log, true); // warm the page cache
-    let mut runs: Vec<[Run; 7]> = Vec::new();
+    replay_run(log, out, true, true);
+    let with_copies = record(out);
+    replay_run(log, out, false, true);
+    let without_copies = record(out);
+    let mut runs: Vec<[Run; 9]> = Vec::new();
     for _ in 0..rounds {
         runs.push([
             read_decode(log, false),
@@ -228,9 +316,11 @@ fn summary(log: &Path, out: &Path, rounds: usize) {
             stream_only(log),
             engine_only(log),
             replay_run(log, out, true, false),
+            floor_run(log, &with_copies, out),
+            floor_run(log, &without_copies, out),
         ]);
     }
-    let col = |f: &dyn Fn(&[Run; 7]) -> f64| {
+    let col = |f: &dyn Fn(&[Run; 9]) -> f64| {
         let mut v: Vec<f64> = runs.iter().map(f).collect();
         median(&mut v)
     };
@@ -260,14 +350,16 @@ fn summary(log: &Path, out: &Path, rounds: usize) {
         col(&|r| r[6].seconds),
         col(&|r| r[2].seconds / r[6].seconds),
     );
-    for (k, name) in [(2usize, "copy_input"), (3, "no_copy_input")] {
+    for (k, floor, name) in [(2usize, 7usize, "copy_input"), (3, 8, "no_copy_input")] {
         println!(
-            "RESULT replay.{name} seconds={:.3} input_msgs_per_s={:.0} output_messages={} output_msgs_per_s={:.0} ratio_to_read_decode={:.2}",
+            "RESULT replay.{name} seconds={:.3} input_msgs_per_s={:.0} output_messages={} output_msgs_per_s={:.0} ratio_to_read_decode={:.2} floor_seconds={:.3} ratio_to_floor={:.2}",
             col(&|r| r[k].seconds),
             col(&|r| r[k].input_messages as f64 / r[k].seconds),
             r0[k].output_messages,
             col(&|r| r[k].output_messages as f64 / r[k].seconds),
             col(&|r| r[k].seconds / r[1].seconds),
+            col(&|r| r[floor].seconds),
+            col(&|r| r[k].seconds / r[floor].seconds),
         );
     }
 }

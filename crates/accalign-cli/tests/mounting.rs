@@ -190,17 +190,17 @@ fn every_rotated_jackal_is_refused_naming_the_mounting_and_fits_with_it() {
         }
         let mounting = from_ros(&Rotation::from_matrix_unchecked(*m));
         assert!((to_ros(&mounting).matrix() - m).abs().max() < 1e-12);
-        // With the gyros the joint estimate's observability test works per state of the IMU's
-        // axes, so only an axis-aligned rotation leaves it exactly unchanged; specific force
-        // alone is the same estimate in any axes.
-        let mut opts = options(&log, mounting);
-        opts.gyros = *axis_aligned;
-        let s = replay(&opts, &mut Discard).unwrap();
-        let got = unrotated(&s, m);
-        let want = if *axis_aligned { &want } else { &want_no_gyros };
-        assert_eq!(got.len(), want.len());
-        for (g, w) in got.iter().zip(want) {
-            assert!((g - w).abs().max() < 1e-4, "rotation {k}: {g:?} vs {w:?}");
+        // The estimate with the gyros and from specific force alone: the same in any axes
+        // (the solves whiten each vector of states as a whole, theory §9.6).
+        for (gyros, want) in [(true, &want), (false, &want_no_gyros)] {
+            let mut opts = options(&log, mounting);
+            opts.gyros = gyros;
+            let got = unrotated(&replay(&opts, &mut Discard).unwrap(), m);
+            assert_eq!(got.len(), want.len());
+            for (g, w) in got.iter().zip(want) {
+                let d = (g - w).abs().max();
+                assert!(d < 1e-4, "rotation {k} (gyros {gyros}): {g:?} vs {w:?}");
+            }
         }
     }
 }

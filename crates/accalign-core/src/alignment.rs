@@ -15,13 +15,16 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 
 use crate::frames::{Body, Vector};
-use crate::lsq::{self, Sandwich, pseudo_inverse, restrict};
+use crate::lsq::{self, Restricted, Sandwich};
 use crate::math::sqrt;
 
 /// Number of states: bias (3), misalignment (3), scale-factor error (3).
 pub const STATES: usize = 9;
 
 type Info = SMatrix<f64, STATES, STATES>;
+
+/// The vectors of the states: bias, misalignment, each scale factor alone.
+const GROUPS: [usize; STATES] = [0, 0, 0, 1, 1, 1, 2, 3, 4];
 type StateVec = SVector<f64, STATES>;
 
 /// Which groups of states are estimated. Bias and misalignment by default, scale factors off
@@ -176,14 +179,17 @@ impl AlignmentAccumulator {
     /// Least-squares estimate without bounds: unobservable directions are held at zero (the
     /// solve is restricted to the observable states). 1-sigma from the residual variance.
     pub fn solve_unconstrained(&self, sel: &StateSelection) -> AlignmentEstimate {
-        let (h, g) = self.normal_equations(sel);
-        let observable = observability(&h, sel);
-        let (h_obs, g_obs) = restrict(&h, &g, &observable);
-        let cov_unit = pseudo_inverse(&h_obs);
-        let x = cov_unit * g_obs;
+        let r = self.restricted(sel);
         let mut x_arr = [0.0; STATES];
-        x_arr.copy_from_slice(x.as_slice());
-        self.estimate(x_arr, &cov_unit, observable, sel)
+        x_arr.copy_from_slice(r.x.as_slice());
+        self.estimate(x_arr, &r.p, r.observable, sel)
+    }
+
+    /// The normal equations of `sel` restricted to what they determine, whitened per vector
+    /// (bias, misalignment; each scale factor alone): the same in any axes of the triad.
+    pub fn restricted(&self, sel: &StateSelection) -> Restricted<STATES> {
+        let (h, g) = self.normal_equations(sel);
+        Restricted::new(&h, &g, &sel.mask(), &GROUPS)
     }
 
     /// Builds the estimate for a solution `x`: residuals, σ from `cov_unit` (the inverse
@@ -318,7 +324,7 @@ impl BatchScores {
         if self.batches() < 5 {
             return sigma;
         }
-        let robust = self.0.sigma(&observable_inverse(acc, est, sel));
+        let robust = self.0.sigma(&observable_inverse(acc, sel));
         core::array::from_fn(|i| {
             if sigma[i].is_nan() {
                 f64::NAN
@@ -337,24 +343,26 @@ impl BatchScores {
         est: &AlignmentEstimate,
         sel: &StateSelection,
     ) -> SMatrix<f64, STATES, STATES> {
-        let p = observable_inverse(acc, est, sel);
-        if self.batches() < 5 {
+        let p = observable_inverse(acc, sel);
+        let c = if self.batches() < 5 {
             lsq::correlation(&p)
         } else {
             lsq::correlation(&self.0.covariance(&p))
-        }
+        };
+        let obs = est.observability();
+        SMatrix::from_fn(|i, j| {
+            if obs[i] && obs[j] {
+                c[(i, j)]
+            } else {
+                f64::NAN
+            }
+        })
     }
 }
 
-/// The inverse information of the states `est` calls observable (zero elsewhere).
-fn observable_inverse(
-    acc: &AlignmentAccumulator,
-    est: &AlignmentEstimate,
-    sel: &StateSelection,
-) -> Info {
-    let (h, g) = acc.normal_equations(sel);
-    let (h_obs, _) = restrict(&h, &g, &est.observability());
-    pseudo_inverse(&h_obs)
+/// The inverse information on the observable subspace (zero elsewhere).
+fn observable_inverse(acc: &AlignmentAccumulator, sel: &StateSelection) -> Info {
+    acc.restricted(sel).p
 }
 
 /// Row `axis` of the Jacobian of `y = b + μ × f + diag(f) s` with respect to `(b, μ, s)`.
@@ -367,11 +375,6 @@ pub(crate) fn jacobian_row(axis: usize, f: &Vector3<f64>) -> StateVec {
     j.fixed_rows_mut::<3>(3).copy_from(&m);
     j[6 + axis] = f[axis];
     j
-}
-
-/// Which selected states the information matrix `h` determines ([`lsq::observable`]).
-fn observability(h: &Info, sel: &StateSelection) -> [bool; STATES] {
-    lsq::observable(h, &sel.mask())
 }
 
 #[cfg(feature = "std")]
@@ -409,24 +412,23 @@ mod bounded {
             sel: &StateSelection,
             bounds: &AlignmentBounds,
         ) -> Result<BoundedEstimate, SolveError> {
-            let (h, g) = self.normal_equations(sel);
-            let observable = observability(&h, sel);
-            let (h_obs, g_obs) = restrict(&h, &g, &observable);
+            let r = self.restricted(sel);
+            let observable = r.observable;
             let limits = [
                 bounds.max_bias_mps2,
                 bounds.max_misalignment_rad,
                 bounds.max_scale_factor_error,
             ];
             let hi: Vec<f64> = (0..STATES)
-                .map(|i| if observable[i] { limits[i / 3] } else { 0.0 })
+                .map(|i| if sel.includes(i) { limits[i / 3] } else { 0.0 })
                 .collect();
             let lo: Vec<f64> = hi.iter().map(|v| -v).collect();
-            let hd = DMatrix::from_fn(STATES, STATES, |i, j| h_obs[(i, j)]);
-            let gd = DVector::from_column_slice(g_obs.as_slice());
+            let hd = DMatrix::from_fn(STATES, STATES, |i, j| r.h[(i, j)]);
+            let gd = DVector::from_column_slice(r.g.as_slice());
             let BoundedSolution { x, active } = bounded_least_squares(&hd, &gd, &lo, &hi)?;
             let mut x_arr = [0.0; STATES];
             x_arr.copy_from_slice(x.as_slice());
-            let estimate = self.estimate(x_arr, &pseudo_inverse(&h_obs), observable, sel);
+            let estimate = self.estimate(x_arr, &r.p, observable, sel);
             let active = core::array::from_fn(|i| if observable[i] { active[i] } else { None });
             Ok(BoundedEstimate { estimate, active })
         }

@@ -1,65 +1,18 @@
 //! Least squares on summed normal equations, for any fixed number of states `N` (theory §9.2,
-//! §12.5): which states the information determines, the solve restricted to them, and the
-//! batch ("cluster-robust") sandwich covariance for residuals correlated in time. No
-//! allocation, no_std.
+//! §9.6, §12.5): the solve restricted to what the information determines ([`Restricted`], the
+//! same in any axes of the triad), and the batch ("cluster-robust") sandwich covariance for
+//! residuals correlated in time. No allocation, no_std.
 
 use nalgebra::{Const, DimMin, SMatrix, SVector, SymmetricEigen};
 
 use crate::math::sqrt;
 
-/// The most states [`observable`] handles.
+/// The most states [`Restricted`] handles.
 pub const MAX_STATES: usize = 16;
 
-/// Relative eigenvalue of the correlation-scaled information below which the states in its
-/// eigenvector are called unobservable (|correlation| above 1 − 1e-4 between states).
+/// Relative eigenvalue of the whitened information below which its eigenvector is an
+/// unobservable direction (a canonical correlation above 1 − 1e-4 between vectors of states).
 pub const OBSERVABILITY_THRESHOLD: f64 = 1e-4;
-
-/// Which of the selected states (`sel`) the information matrix `h` determines. A state is
-/// unobservable when its column is (numerically) zero, or when it takes part (weight > 1/4) in
-/// an eigenvector of the correlation-scaled information whose eigenvalue is below
-/// [`OBSERVABILITY_THRESHOLD`] times the largest — e.g. a yaw misalignment without horizontal
-/// specific force, or a horizontal bias against a tilt when the attitude never changes.
-pub fn observable<const N: usize>(h: &SMatrix<f64, N, N>, sel: &[bool; N]) -> [bool; N] {
-    const { assert!(N <= MAX_STATES) };
-    let max_diag = (0..N).map(|i| h[(i, i)]).fold(0.0, f64::max);
-    let mut obs: [bool; N] =
-        core::array::from_fn(|i| sel[i] && h[(i, i)] > 1e-12 * max_diag && max_diag > 0.0);
-    // The correlation matrix of the candidates, padded to the largest size with an identity
-    // block (eigenvalue 1, eigenvectors outside the states).
-    let scale: [f64; N] =
-        core::array::from_fn(|i| if obs[i] { 1.0 / sqrt(h[(i, i)]) } else { 0.0 });
-    let corr =
-        SMatrix::<f64, MAX_STATES, MAX_STATES>::from_fn(|i, j| match (i < N && j < N, i == j) {
-            (true, _) => h[(i, j)] * scale[i] * scale[j],
-            (false, true) => 1.0,
-            (false, false) => 0.0,
-        });
-    let eig = SymmetricEigen::new(corr);
-    let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
-    for (k, &l) in eig.eigenvalues.iter().enumerate() {
-        if l >= OBSERVABILITY_THRESHOLD * lmax {
-            continue;
-        }
-        for (i, o) in obs.iter_mut().enumerate() {
-            let v = eig.eigenvectors[(i, k)];
-            if v * v > 0.25 {
-                *o = false;
-            }
-        }
-    }
-    obs
-}
-
-/// `h` and `g` with the rows and columns of the states not in `keep` zeroed.
-pub fn restrict<const N: usize>(
-    h: &SMatrix<f64, N, N>,
-    g: &SVector<f64, N>,
-    keep: &[bool; N],
-) -> (SMatrix<f64, N, N>, SVector<f64, N>) {
-    let h = SMatrix::from_fn(|i, j| if keep[i] && keep[j] { h[(i, j)] } else { 0.0 });
-    let g = SVector::from_fn(|i, _| if keep[i] { g[i] } else { 0.0 });
-    (h, g)
-}
 
 /// Inverse on the subspace of non-zero rows (zero rows and columns stay zero); zero when that
 /// block is singular.
@@ -141,4 +94,140 @@ pub fn correlation<const N: usize>(cov: &SMatrix<f64, N, N>) -> SMatrix<f64, N, 
             f64::NAN
         }
     })
+}
+
+/// The solve restricted to what the information determines, in a form that does not depend on
+/// the axes the states are given in (theory §9.6, §13): states in a group of `groups` (a
+/// bias, a misalignment, a lever arm: three components of one vector) are whitened together by
+/// the square root of their block of the information, not one by one, so turning the triad's
+/// axes turns the unobservable directions, the solution and its covariance with them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Restricted<const N: usize> {
+    /// The minimum-norm solution on the observable subspace (units of the states).
+    pub x: SVector<f64, N>,
+    /// The covariance per unit weight: the inverse information on every direction it
+    /// determines at all (whitened eigenvalue above 1e-12 of the largest), so that a weakly
+    /// determined direction held at zero in `x` keeps its uncertainty.
+    pub p: SMatrix<f64, N, N>,
+    /// Per state: selected, with information, and not mostly (weight > 1/4) in a direction
+    /// whose whitened eigenvalue is below [`OBSERVABILITY_THRESHOLD`] times the largest.
+    pub observable: [bool; N],
+    /// A strictly convex problem `min ½ xᵀ h x − gᵀ x` with the same minimiser `x`: the
+    /// unobservable directions and the states not selected held at zero, for a bounded solve.
+    pub h: SMatrix<f64, N, N>,
+    /// Its linear term.
+    pub g: SVector<f64, N>,
+}
+
+type Padded = SMatrix<f64, MAX_STATES, MAX_STATES>;
+
+/// Eigenvalues of the group blocks (each scaled to a mean diagonal of 1), and of the whitened
+/// information relative to its largest, below this are null.
+const NULL_EIGENVALUE: f64 = 1e-12;
+
+impl<const N: usize> Restricted<N> {
+    /// The normal equations `h x = g` of the selected states (`sel`), state `i` in group
+    /// `groups[i]`.
+    pub fn new(
+        h: &SMatrix<f64, N, N>,
+        g: &SVector<f64, N>,
+        sel: &[bool; N],
+        groups: &[usize; N],
+    ) -> Self {
+        const { assert!(N <= MAX_STATES) };
+        let max_diag = (0..N)
+            .filter(|&i| sel[i])
+            .map(|i| h[(i, i)])
+            .fold(0.0, f64::max);
+        let live: [bool; N] =
+            core::array::from_fn(|i| sel[i] && max_diag > 0.0 && h[(i, i)] > 1e-12 * max_diag);
+        // T: one scale per group, its live diagonal to a mean of 1
+        let t: [f64; N] = core::array::from_fn(|i| {
+            let (sum, n) = (0..N)
+                .filter(|&j| live[i] && live[j] && groups[j] == groups[i])
+                .fold((0.0, 0.0), |(s, n), j| (s + h[(j, j)], n + 1.0));
+            if n > 0.0 { 1.0 / sqrt(sum / n) } else { 0.0 }
+        });
+        let inside = |i: usize, j: usize| i < N && j < N && live[i] && live[j];
+        let hp = Padded::from_fn(|i, j| if inside(i, j) { h[(i, j)] } else { 0.0 });
+        let tp = Padded::from_fn(|i, j| if i == j && i < N { t[i] } else { 0.0 });
+        let t_inv = Padded::from_fn(|i, j| {
+            if i != j {
+                0.0
+            } else if i < N && t[i] > 0.0 {
+                1.0 / t[i]
+            } else {
+                1.0
+            }
+        });
+        // the group blocks of T H T: their inverse and direct square roots and null space
+        let blocks = Padded::from_fn(|i, j| {
+            if inside(i, j) && groups[i] == groups[j] {
+                t[i] * h[(i, j)] * t[j]
+            } else {
+                0.0
+            }
+        });
+        let (w, w_root, null) = roots(&blocks);
+        let s = tp * w;
+        let c = s.transpose() * hp * s;
+        let eig = SymmetricEigen::new(c);
+        let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
+        let mut c_inv = Padded::zeros();
+        let mut c_cov = Padded::zeros();
+        let mut unobservable = Padded::zeros();
+        let mut weight = [0.0; N];
+        for (k, &l) in eig.eigenvalues.iter().enumerate() {
+            let v = eig.eigenvectors.column(k);
+            if lmax > 0.0 && l > NULL_EIGENVALUE * lmax {
+                c_cov += v * v.transpose() / l;
+            }
+            if lmax > 0.0 && l >= OBSERVABILITY_THRESHOLD * lmax {
+                c_inv += v * v.transpose() / l;
+                continue;
+            }
+            unobservable += v * v.transpose();
+            // the direction in the states (group-scaled units) and each state's part in it
+            let d = (w + null) * v;
+            let norm2 = d.norm_squared();
+            if norm2 > 0.0 {
+                for (i, wt) in weight.iter_mut().enumerate() {
+                    *wt += d[i] * d[i] / norm2;
+                }
+            }
+        }
+        let gp =
+            SVector::<f64, MAX_STATES>::from_fn(|i, _| if i < N && live[i] { g[i] } else { 0.0 });
+        let p = s * c_cov * s.transpose();
+        let s_inv = (w_root + null) * t_inv;
+        let observable_part = Padded::identity() - unobservable;
+        let h_reg = s_inv.transpose() * (c + unobservable * lmax.max(1.0)) * s_inv;
+        let g_reg = s_inv.transpose() * observable_part * s.transpose() * gp;
+        let x = s * c_inv * s.transpose() * gp;
+        Self {
+            x: SVector::from_fn(|i, _| x[i]),
+            p: SMatrix::from_fn(|i, j| p[(i, j)]),
+            observable: core::array::from_fn(|i| live[i] && weight[i] <= 0.25),
+            h: SMatrix::from_fn(|i, j| h_reg[(i, j)]),
+            g: SVector::from_fn(|i, _| g_reg[i]),
+        }
+    }
+}
+
+/// `(B^-1/2, B^1/2, null projector)` of the symmetric positive semi-definite `b`, its
+/// eigenvalues below [`NULL_EIGENVALUE`] taken as zero.
+fn roots(b: &Padded) -> (Padded, Padded, Padded) {
+    let eig = SymmetricEigen::new(*b);
+    let (mut inv, mut root, mut null) = (Padded::zeros(), Padded::zeros(), Padded::zeros());
+    for (k, &l) in eig.eigenvalues.iter().enumerate() {
+        let v = eig.eigenvectors.column(k);
+        let vv = v * v.transpose();
+        if l > NULL_EIGENVALUE {
+            inv += vv / sqrt(l);
+            root += vv * sqrt(l);
+        } else {
+            null += vv;
+        }
+    }
+    (inv, root, null)
 }

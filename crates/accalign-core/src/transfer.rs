@@ -33,7 +33,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
 use crate::alignment::{StateSelection, jacobian_row};
 use crate::frames::{Body, Ned, Rotation, Vector};
-use crate::lsq::{self, pseudo_inverse, restrict};
+use crate::lsq::Restricted;
 use crate::math::{atan2, sqrt};
 
 /// Number of joint states: accelerometer bias (3), misalignment μ (3), scale factors (3), gyro
@@ -42,6 +42,10 @@ pub const JOINT_STATES: usize = 16;
 
 /// The joint state vector (theory §12.1).
 pub type JointVector = SVector<f64, JOINT_STATES>;
+/// The vectors of the joint states, for a solve that does not depend on the triad's axes:
+/// accelerometer bias, misalignment, each scale factor alone, gyro bias, lever arm, time offset.
+const JOINT_GROUPS: [usize; JOINT_STATES] = [0, 0, 0, 1, 1, 1, 2, 3, 4, 5, 5, 5, 6, 6, 6, 7];
+
 /// A matrix over the joint states.
 pub type JointMatrix = SMatrix<f64, JOINT_STATES, JOINT_STATES>;
 
@@ -570,25 +574,17 @@ impl TransferAccumulator {
         solution
     }
 
-    /// The weighted normal equations of the observable states among `mask`, with their
-    /// observability.
-    fn weighted(
-        &self,
-        mask: &[bool; JOINT_STATES],
-        w: (f64, f64),
-    ) -> (JointMatrix, JointVector, [bool; JOINT_STATES]) {
+    /// The weighted normal equations of the states in `mask`, restricted to what they
+    /// determine (whitened per vector of states: the same in any axes of the triad).
+    fn weighted(&self, mask: &[bool; JOINT_STATES], w: (f64, f64)) -> Restricted<JOINT_STATES> {
         let h = self.accel.info * w.0 + self.attitude.info * w.1;
         let g = self.accel.rhs * w.0 + self.attitude.rhs * w.1;
-        let (h, g) = restrict(&h, &g, mask);
-        let observable = lsq::observable(&h, mask);
-        let (h_obs, g_obs) = restrict(&h, &g, &observable);
-        (h_obs, g_obs, observable)
+        Restricted::new(&h, &g, mask, &JOINT_GROUPS)
     }
 
     fn solve_weighted(&self, mask: &[bool; JOINT_STATES], w: (f64, f64)) -> TransferSolution {
-        let (h_obs, g_obs, observable) = self.weighted(mask, w);
-        let p = pseudo_inverse(&h_obs);
-        self.solution(p * g_obs, p, observable, mask, w)
+        let r = self.weighted(mask, w);
+        self.solution(r.x, r.p, r.observable, mask, w)
     }
 
     fn solution(
@@ -600,7 +596,7 @@ impl TransferAccumulator {
         w: (f64, f64),
     ) -> TransferSolution {
         let alone = |info: &JointMatrix| {
-            lsq::observable(&restrict(info, &JointVector::zeros(), mask).0, mask)
+            Restricted::new(info, &JointVector::zeros(), mask, &JOINT_GROUPS).observable
         };
         let sigma = core::array::from_fn(|i| {
             if observable[i] {
@@ -804,16 +800,16 @@ mod bounded {
         ) -> Result<(TransferSolution, [Option<bool>; JOINT_STATES]), SolveError> {
             let mask = sel.mask();
             let free = self.solve(sel);
-            let (h_obs, g_obs, observable) = self.weighted(&mask, free.weights);
+            let r = self.weighted(&mask, free.weights);
             let hi: Vec<f64> = (0..JOINT_STATES)
-                .map(|i| if observable[i] { limit[i] } else { 0.0 })
+                .map(|i| if mask[i] { limit[i] } else { 0.0 })
                 .collect();
             let lo: Vec<f64> = hi.iter().map(|v| -v).collect();
-            let hd = DMatrix::from_fn(JOINT_STATES, JOINT_STATES, |i, j| h_obs[(i, j)]);
-            let gd = DVector::from_column_slice(g_obs.as_slice());
+            let hd = DMatrix::from_fn(JOINT_STATES, JOINT_STATES, |i, j| r.h[(i, j)]);
+            let gd = DVector::from_column_slice(r.g.as_slice());
             let BoundedSolution { x, active } = bounded_least_squares(&hd, &gd, &lo, &hi)?;
             let x = JointVector::from_column_slice(x.as_slice());
-            let p = pseudo_inverse(&h_obs);
+            let (p, observable) = (r.p, r.observable);
             let active = core::array::from_fn(|i| if observable[i] { active[i] } else { None });
             Ok((self.solution(x, p, observable, &mask, free.weights), active))
         }

@@ -186,17 +186,23 @@ fn channel<M: RosMessage, W: Write + Seek>(
     }
 }
 
+/// The mcap writer's options of the output: `compression` at level 1 for zstd, on the writer's
+/// thread, mcap's default chunk size, profile `ros2`.
+pub fn write_options(compression: OutputCompression) -> WriteOptions {
+    WriteOptions::new()
+        .compression(self::compression(compression))
+        .compression_level(ZSTD_LEVEL)
+        .compression_threads(0)
+        .profile("ros2")
+        .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
+}
+
 /// Starts the file on `w`: header and the output channels.
 fn start_file<W: Write + Seek>(
     w: W,
     opts: &OutputOptions,
 ) -> Result<(mcap::Writer<W>, OutputChannels)> {
-    let mut mcap = WriteOptions::new()
-        .compression(compression(opts.compression))
-        .compression_level(ZSTD_LEVEL)
-        .compression_threads(0)
-        .profile("ros2")
-        .library(format!("accalign {}", env!("CARGO_PKG_VERSION")))
+    let mut mcap = write_options(opts.compression)
         .create(w)
         .map_err(write_error)?;
     let m = &mut mcap;

@@ -363,10 +363,18 @@ impl Transfer {
         }
         let trusted = sandwich.batches() >= MIN_BATCHES;
         let robust = trusted.then(|| sandwich.sigma(&sol.covariance_unit));
-        let correlation = lsq::correlation(&if trusted {
+        let c = lsq::correlation(&if trusted {
             sandwich.covariance(&sol.covariance_unit)
         } else {
             sol.covariance_unit
+        });
+        let obs = &sol.observable;
+        let correlation = JointMatrix::from_fn(|i, j| {
+            if obs[i] && obs[j] {
+                c[(i, j)]
+            } else {
+                f64::NAN
+            }
         });
         let sigma: [f64; JOINT_STATES] = core::array::from_fn(|i| match robust {
             Some(r) if sol.sigma[i].is_finite() => sol.sigma[i].max(r[i]),
