@@ -1,7 +1,8 @@
 //! The mounting check and the mounting flags on the real Jackal log with its IMU messages
 //! rotated (conventions §4 "Mounting", theory §13): every one of the 24 axis-aligned rotations
 //! and three arbitrary ones is refused with exit 65 naming the mounting that fits, and with that
-//! mounting given the estimate is the unrotated one in the rotated axes.
+//! mounting given the estimate is the unrotated one in the rotated axes; damaged `/tf_static`
+//! messages are refused or set aside, never a panic.
 #![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 mod common;
@@ -17,6 +18,8 @@ use accalign_cli::replay::{Discard, ReplayOptions, fixed_position, replay};
 use accalign_core::frames::{Body, RollPitchYaw, Rotation};
 use accalign_core::mounting::axis_aligned_rotations;
 use nalgebra::{Matrix3, UnitQuaternion, Vector3 as V3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 
 const ARBITRARY_ROS_DEG: [[f64; 3]; 3] = [
     [30.0, -20.0, 75.0],
@@ -450,5 +453,70 @@ fn the_imus_own_orientation_as_attitude_is_named_with_its_limits() {
             s.counts.imu_compensated, s.counts.imu_compensated
         )),
         "{said}"
+    );
+}
+
+/// `data` damaged in the way `seed` picks: bytes flipped, cut short, or the transform count
+/// (the first sequence length after the 4-byte CDR header) made huge.
+fn damage(data: &[u8], seed: u64) -> Vec<u8> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut d = data.to_vec();
+    match seed % 3 {
+        0 => {
+            for _ in 0..rng.random_range(1..8) {
+                let i = rng.random_range(0..d.len());
+                d[i] ^= 1 << rng.random_range(0..8);
+            }
+        }
+        1 => d.truncate(rng.random_range(0..d.len())),
+        _ => d[4..8].copy_from_slice(&rng.random_range(2u32..u32::MAX).to_le_bytes()),
+    }
+    d
+}
+
+#[test]
+fn damaged_transform_messages_are_refused_or_set_aside_never_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("tf.mcap");
+    rotate_imu_with_tf(
+        &common::jackal(),
+        &ros_rotation([90.0, 0.0, 0.0]),
+        &good,
+        Some("base_link"),
+    );
+    let mut outcomes = std::collections::BTreeMap::<String, u32>::new();
+    for seed in 0..45 {
+        let log = dir.path().join(format!("tf-damaged{seed}.mcap"));
+        common::rewrite_log(&good, &log, |topic, _, data| {
+            if topic == "/tf_static" {
+                damage(data, seed)
+            } else {
+                data.to_vec()
+            }
+        });
+        let mut opts = options(&log, Rotation::identity());
+        opts.gyros = false;
+        let run = std::panic::catch_unwind(|| replay(&opts, &mut Discard));
+        let outcome = match run {
+            Err(_) => panic!("seed {seed}: the replay panicked"),
+            Ok(Ok(s)) => s.mounting.source.to_owned(),
+            Ok(Err(e)) => {
+                assert_eq!(e.exit_code(), 65, "seed {seed}: {e}");
+                "exit 65".to_owned()
+            }
+        };
+        *outcomes.entry(outcome).or_default() += 1;
+    }
+    // a message that no longer decodes (or names other frames) leaves the IMU unrotated: the
+    // mounting check refuses it; one whose damage the decoder does not see still fits
+    assert!(
+        outcomes
+            .keys()
+            .all(|k| ["exit 65", "tf_static"].contains(&k.as_str())),
+        "{outcomes:?}"
+    );
+    assert!(
+        outcomes.get("exit 65").copied().unwrap_or(0) >= 15,
+        "{outcomes:?}"
     );
 }
