@@ -247,6 +247,44 @@ fn jobs_do_not_change_the_table_and_outputs_go_where_asked() {
     assert_eq!(tables[0], tables[1]);
     assert_eq!(tables[0].lines().count(), 5);
     assert!(tables[0].starts_with("path,group,exit_code,error,output,"));
+    // one installation per scenario name of the simulator's metadata, and per directory
+    let key = "metadata:accalign.simulate.scenario";
+    let (json, _) = replay_campaign(
+        &logs,
+        &[
+            "--fuse",
+            "--group-by",
+            key,
+            "--output-dir",
+            tmp.path().join("out1").to_str().unwrap(),
+        ],
+    );
+    let groups: Vec<&str> = json["fused"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["group"].as_str().unwrap())
+        .collect();
+    assert_eq!(groups, ["line0", "line1", "line2", "line3"]);
+    assert!(
+        json["fused"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|g| g["logs"] == 1)
+    );
+    let (json, _) = replay_campaign(
+        &logs,
+        &[
+            "--fuse",
+            "--group-by",
+            "dir:1",
+            "--output-dir",
+            tmp.path().join("out1").to_str().unwrap(),
+        ],
+    );
+    assert_eq!(json["fused"][0]["group"], "logs");
+    assert_eq!(json["fused"][0]["logs"], 4);
     // nothing was written beside the logs
     let beside = std::fs::read_dir(&logs).unwrap().count();
     assert_eq!(beside, 8, "4 logs and their truth files only");

@@ -20,6 +20,10 @@ pub struct LogRecord {
     pub exit_code: u8,
     /// The error line, without `error: `.
     pub error: Option<String>,
+    /// The log's metadata records, `NAME.KEY` → value (empty when it has none or cannot be
+    /// opened), for `--group-by metadata:NAME.KEY`.
+    #[serde(default)]
+    pub metadata: BTreeMap<String, String>,
     /// The estimate, for a replay that succeeded.
     pub estimate: Option<LogEstimate>,
 }
@@ -79,6 +83,7 @@ impl LogRecord {
             output,
             exit_code: 0,
             error: None,
+            metadata: BTreeMap::new(),
             estimate: Some(LogEstimate {
                 duration_s: s.input.duration_s,
                 imu_messages: s.counts.imu_messages,
@@ -104,6 +109,13 @@ impl LogRecord {
         }
     }
 
+    /// This record with the metadata of its log (none when it cannot be read).
+    pub fn with_metadata_of(mut self, log: &std::path::Path) -> Self {
+        let input = crate::input::Input::open(log, Default::default());
+        self.metadata = input.and_then(|i| i.metadata()).unwrap_or_default();
+        self
+    }
+
     /// The record of a log whose replay failed with `error`.
     pub fn failed(path: &str, output: Option<String>, error: &Error) -> Self {
         Self {
@@ -111,6 +123,7 @@ impl LogRecord {
             output,
             exit_code: error.exit_code(),
             error: Some(error.message().to_owned()),
+            metadata: BTreeMap::new(),
             estimate: None,
         }
     }

@@ -66,10 +66,12 @@ pub fn replay_one(template: &ReplayOptions, p: &Planned, force: bool) -> LogReco
     let mut opts = template.clone();
     opts.input.clone_from(&p.log);
     opts.progress = false;
-    match crate::interrupt::check().and_then(|()| replay_to_files(&opts, &p.output, force)) {
-        Ok(s) => LogRecord::from_summary(&path, Some(p.output.display().to_string()), &s),
-        Err(e) => LogRecord::failed(&path, None, &e),
-    }
+    let record =
+        match crate::interrupt::check().and_then(|()| replay_to_files(&opts, &p.output, force)) {
+            Ok(s) => LogRecord::from_summary(&path, Some(p.output.display().to_string()), &s),
+            Err(e) => LogRecord::failed(&path, None, &e),
+        };
+    record.with_metadata_of(&p.log)
 }
 
 /// The replay of `opts` into `target` and its summary beside it (`NAME.accalign.json`), both

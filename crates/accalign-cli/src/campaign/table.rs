@@ -20,11 +20,16 @@ pub enum GroupBy {
     Dir(usize),
     /// By the IMU messages' `frame_id`.
     Frame,
+    /// By the value of a metadata key `NAME.KEY` (e.g. `accalign.simulate.scenario`).
+    Metadata(String),
 }
 
 impl GroupBy {
-    /// Parses `all`, `dir:N` or `frame`.
+    /// Parses `all`, `dir:N`, `frame` or `metadata:NAME.KEY`.
     pub fn parse(s: &str) -> std::result::Result<Self, String> {
+        if let Some(key) = s.strip_prefix("metadata:").filter(|k| !k.is_empty()) {
+            return Ok(Self::Metadata(key.to_owned()));
+        }
         match s {
             "all" => Ok(Self::All),
             "frame" => Ok(Self::Frame),
@@ -33,7 +38,9 @@ impl GroupBy {
                 .and_then(|n| n.parse::<usize>().ok())
                 .filter(|&n| n >= 1)
                 .map(Self::Dir)
-                .ok_or_else(|| format!("expected all, frame or dir:N (N ≥ 1), got '{s}'")),
+                .ok_or_else(|| {
+                    format!("expected all, frame, dir:N (N ≥ 1) or metadata:NAME.KEY, got '{s}'")
+                }),
         }
     }
 
@@ -51,6 +58,7 @@ impl GroupBy {
                 .as_ref()
                 .and_then(|e| e.imu_frame_id.clone())
                 .unwrap_or_default(),
+            Self::Metadata(key) => r.metadata.get(key).cloned().unwrap_or_default(),
         }
     }
 }

@@ -145,8 +145,9 @@ pub struct ReplayArgs {
     /// With --fuse: a bias per log (biases change between power cycles); false shares one.
     #[arg(long, value_name = "BOOL", default_value_t = true, action = clap::ArgAction::Set)]
     pub per_log_bias: bool,
-    /// With --fuse: the installations: all (one), frame (the IMU messages' frame_id) or dir:N
-    /// (the directory N levels above each log, 1 its own).
+    /// With --fuse: the installations: all (one), frame (the IMU messages' frame_id), dir:N
+    /// (the directory N levels above each log, 1 its own) or metadata:NAME.KEY (a key of the
+    /// logs' MCAP metadata, e.g. metadata:robot.serial).
     #[arg(long, value_name = "KEY", default_value = "all", value_parser = GroupBy::parse)]
     pub group_by: GroupBy,
     /// Overwrite an existing output file.

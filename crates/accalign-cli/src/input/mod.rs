@@ -166,6 +166,45 @@ impl Input {
         &self.info
     }
 
+    /// The log's metadata records as `NAME.KEY` → value (e.g. `accalign.simulate.scenario`),
+    /// read through the summary's metadata index; empty for a log without a summary. Exit 65
+    /// for a record that is not readable.
+    pub fn metadata(&self) -> Result<BTreeMap<String, String>> {
+        let path = &self.info.path;
+        let mut out = BTreeMap::new();
+        let Some(summary) = &self.summary else {
+            return Ok(out);
+        };
+        let mut file = File::open(path).map_err(|e| Error::input_io(path, &e))?;
+        for index in &summary.metadata_indexes {
+            let bad = |what: String| {
+                Error::data(format!(
+                    "{}: metadata {}: {what}",
+                    path.display(),
+                    index.name
+                ))
+            };
+            let len = usize::try_from(index.length)
+                .ok()
+                .filter(|&n| n <= self.options.max_record_bytes)
+                .ok_or_else(|| bad(format!("a record of {} bytes", index.length)))?;
+            let mut buf = vec![0u8; len];
+            std::io::Seek::seek(&mut file, std::io::SeekFrom::Start(index.offset))
+                .and_then(|_| std::io::Read::read_exact(&mut file, &mut buf))
+                .map_err(|e| bad(e.to_string()))?;
+            let at = mcap::records::MetadataIndex {
+                offset: 0,
+                length: index.length,
+                name: index.name.clone(),
+            };
+            let record = mcap::read::metadata(&buf, &at).map_err(|e| bad(e.to_string()))?;
+            for (key, value) in record.metadata {
+                out.insert(format!("{}.{key}", record.name), value);
+            }
+        }
+        Ok(out)
+    }
+
     /// A stream over the channels of `scope`, decoding the role channels of `roles`.
     pub fn stream(&self, roles: &Roles, scope: Scope) -> Result<Stream> {
         let decoders: HashMap<u16, ChannelDecoder> = roles

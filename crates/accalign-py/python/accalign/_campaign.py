@@ -77,9 +77,9 @@ def replay_many(
         against the others (χ², 99 %; theory §14).
     per_log_bias : bool
         With ``fuse``: a bias per log (biases change between power cycles); false shares one.
-    group_by : {"all", "frame", "dir:N"}
-        With ``fuse``: the installations — one, by the IMU messages' ``frame_id``, or by the
-        directory ``N`` levels above each log.
+    group_by : {"all", "frame", "dir:N", "metadata:NAME.KEY"}
+        With ``fuse``: the installations — one, by the IMU messages' ``frame_id``, by the
+        directory ``N`` levels above each log, or by a key of the logs' MCAP metadata.
     output_dir : str or os.PathLike, optional
         Write each output ``NAME.accalign.mcap`` and its summary ``NAME.accalign.json`` here
         (created if missing) instead of beside its log. Two logs with one output: the second
