@@ -129,5 +129,7 @@ def test_bad_arguments_are_refused_before_any_replay(campaign) -> None:
         accalign.replay_many(campaign, windw_s=3.0)
     with pytest.raises(ValueError, match="jobs"):
         accalign.replay_many(campaign, jobs=0)
+    with pytest.raises(TypeError, match="iterable of paths"):
+        accalign.replay_many(campaign[0])
     with pytest.raises(ValueError, match="group_by"):
         accalign.replay_many(campaign[:1], fuse=True, group_by="dir:x")

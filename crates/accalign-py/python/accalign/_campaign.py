@@ -116,6 +116,8 @@ def replay_many(
     fuse = _flag("fuse", fuse)
     per_log_bias = _flag("per_log_bias", per_log_bias)
     _native.campaign_table([], fuse, per_log_bias, group_by)  # checks group_by
+    if isinstance(paths, (str, bytes, os.PathLike)):
+        raise TypeError("paths must be an iterable of paths (a list), not one path")
     logs = [_path("paths", p) for p in paths]
     out_dir = _optional_path("output_dir", output_dir)
     if out_dir is not None:
