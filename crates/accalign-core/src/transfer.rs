@@ -460,10 +460,6 @@ pub struct TransferSolution {
     pub sigma: [f64; JOINT_STATES],
     /// Observable per state from both groups together.
     pub observable: [bool; JOINT_STATES],
-    /// Observable per state from the specific-force rows alone.
-    pub observable_accel: [bool; JOINT_STATES],
-    /// Observable per state from the attitude rows alone.
-    pub observable_attitude: [bool; JOINT_STATES],
     /// The inverse weighted information of the observable states (for the sandwich).
     pub covariance_unit: SMatrix<f64, JOINT_STATES, JOINT_STATES>,
     /// RMS residual of the specific-force rows (m/s²) and of the attitude rows (rad).
@@ -584,7 +580,20 @@ impl TransferAccumulator {
 
     fn solve_weighted(&self, mask: &[bool; JOINT_STATES], w: (f64, f64)) -> TransferSolution {
         let r = self.weighted(mask, w);
-        self.solution(r.x, r.p, r.observable, mask, w)
+        self.solution(r.x, r.p, r.observable, w)
+    }
+
+    /// Observable per state (among `sel`) from the specific-force rows alone and from the
+    /// attitude rows alone: what each kind of row determines, for the report (theory §12.5).
+    pub fn observable_alone(
+        &self,
+        sel: &TransferSelection,
+    ) -> ([bool; JOINT_STATES], [bool; JOINT_STATES]) {
+        let mask = sel.mask();
+        let alone = |info: &JointMatrix| {
+            Restricted::new(info, &JointVector::zeros(), &mask, &JOINT_GROUPS).observable
+        };
+        (alone(&self.accel.info), alone(&self.attitude.info))
     }
 
     fn solution(
@@ -592,12 +601,8 @@ impl TransferAccumulator {
         x: JointVector,
         p: JointMatrix,
         observable: [bool; JOINT_STATES],
-        mask: &[bool; JOINT_STATES],
         w: (f64, f64),
     ) -> TransferSolution {
-        let alone = |info: &JointMatrix| {
-            Restricted::new(info, &JointVector::zeros(), mask, &JOINT_GROUPS).observable
-        };
         let sigma = core::array::from_fn(|i| {
             if observable[i] {
                 sqrt(p[(i, i)].max(0.0))
@@ -616,8 +621,6 @@ impl TransferAccumulator {
             x,
             sigma,
             observable,
-            observable_accel: alone(&self.accel.info),
-            observable_attitude: alone(&self.attitude.info),
             covariance_unit: p,
             residual_rms: (rms(&self.accel), rms(&self.attitude)),
             weights: w,
@@ -811,7 +814,7 @@ mod bounded {
             let x = JointVector::from_column_slice(x.as_slice());
             let (p, observable) = (r.p, r.observable);
             let active = core::array::from_fn(|i| if observable[i] { active[i] } else { None });
-            Ok((self.solution(x, p, observable, &mask, free.weights), active))
+            Ok((self.solution(x, p, observable, free.weights), active))
         }
     }
 }

@@ -406,7 +406,11 @@ impl Transfer {
             attitude_rms_rad: sol.residual_rms.1,
             counts: (n_accel, n_attitude),
             batches: sandwich.batches(),
-            reasons: reasons(sol, &self.opts.selection),
+            reasons: reasons(
+                sol,
+                self.total().observable_alone(&self.opts.selection),
+                &self.opts.selection,
+            ),
             correlation,
         }
     }
@@ -419,7 +423,11 @@ fn group(x: &accalign_core::transfer::JointVector, g: JointState) -> Vector3<f64
 const AXES: [&str; 3] = ["forward (x)", "right (y)", "down (z)"];
 
 /// Why each estimated state is or is not observable, in words (theory §12.5).
-fn reasons(sol: &TransferSolution, sel: &TransferSelection) -> Vec<(String, String)> {
+fn reasons(
+    sol: &TransferSolution,
+    alone: ([bool; JOINT_STATES], [bool; JOINT_STATES]),
+    sel: &TransferSelection,
+) -> Vec<(String, String)> {
     let mask = sel.mask();
     let mut out = Vec::new();
     let groups = [
@@ -433,7 +441,7 @@ fn reasons(sol: &TransferSolution, sel: &TransferSelection) -> Vec<(String, Stri
         for (a, axis) in AXES.iter().enumerate() {
             let i = state.index(a);
             if mask[i] {
-                let why = reason(sol, i, state, axis);
+                let why = reason((sol.observable[i], alone.0[i], alone.1[i]), state, axis);
                 out.push((format!("{name}_{}", ["x", "y", "z"][a]), why));
             }
         }
@@ -450,12 +458,9 @@ fn reasons(sol: &TransferSolution, sel: &TransferSelection) -> Vec<(String, Stri
     out
 }
 
-fn reason(sol: &TransferSolution, i: usize, state: JointState, axis: &str) -> String {
-    let (joint, sf, att) = (
-        sol.observable[i],
-        sol.observable_accel[i],
-        sol.observable_attitude[i],
-    );
+/// The reason for a state observable `(jointly, from specific force alone, from attitude
+/// alone)`.
+fn reason((joint, sf, att): (bool, bool, bool), state: JointState, axis: &str) -> String {
     match (state, joint, sf, att) {
         (JointState::Misalignment, true, true, true) => {
             "attitude matching and specific force".into()
