@@ -10,6 +10,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DTerms.msg"
   "msg/Vertical.msg"
   "msg/Alignment.msg"
+  "msg/Gravity.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

@@ -54,6 +54,10 @@ pub enum Command {
     /// Error budgets: triad direction error, motion-term allowed errors, horizontal-force tilt.
     #[command(long_about = crate::commands::budget::BUDGET_ABOUT)]
     Budget(crate::commands::budget::BudgetArgs),
+    /// The gravity disturbance along the track (airborne and marine gravimetry): lag, ties and
+    /// drift, a zero-phase filter on every term, the predicted 1-sigma, crossovers.
+    #[command(long_about = crate::commands::gravity::GRAVITY_ABOUT)]
+    Gravity(Box<crate::commands::gravity::GravityArgs>),
     /// Convert another toolbox's files into an MCAP log the replay reads (PSINS increments
     /// with a PSINS avp reference).
     #[command(long_about = crate::commands::convert::CONVERT_ABOUT)]

@@ -38,6 +38,7 @@ pub mod cli;
 pub mod commands;
 pub mod error;
 pub mod fuzzing;
+pub mod gravity;
 pub mod gravity_check;
 pub mod input;
 pub mod interrupt;
@@ -66,5 +67,6 @@ pub fn run(cli: cli::Cli) -> Result<()> {
         cli::Command::Apply(args) => commands::apply::run(&ctx, &args),
         cli::Command::Budget(args) => commands::budget::run(&ctx, &args),
         cli::Command::Convert(args) => commands::convert::run(&ctx, &args),
+        cli::Command::Gravity(args) => commands::gravity::run(&ctx, &args),
     }
 }

@@ -48,10 +48,16 @@ pub const ACCALIGN_ALIGNMENT: JsonSchemaDoc = JsonSchemaDoc {
     name: "accalign.Alignment",
     text: include_str!("../../../schemas/accalign.Alignment.json"),
 };
+/// Input of `gravity`: one reading of a scalar gravimeter.
+pub const ACCALIGN_GRAVIMETER: JsonSchemaDoc = JsonSchemaDoc {
+    name: "accalign.Gravimeter",
+    text: include_str!("../../../schemas/accalign.Gravimeter.json"),
+};
 
 /// Every embedded schema.
-pub const ALL: [JsonSchemaDoc; 6] = [
+pub const ALL: [JsonSchemaDoc; 7] = [
     ACCALIGN_IMU,
+    ACCALIGN_GRAVIMETER,
     ACCALIGN_NAV_STATE,
     FOXGLOVE_LOCATION_FIX,
     ACCALIGN_D_TERMS,

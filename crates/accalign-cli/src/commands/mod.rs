@@ -4,6 +4,7 @@ pub mod apply;
 pub mod budget;
 pub mod calibrate;
 pub mod convert;
+pub mod gravity;
 pub mod inspect;
 pub mod replay;
 pub mod simulate;

@@ -257,7 +257,8 @@ fn parse_time_offset(s: &str) -> std::result::Result<f64, String> {
     }
 }
 
-fn parse_lever_arm(s: &str) -> std::result::Result<[f64; 3], String> {
+/// `X,Y,Z` in metres, each within ±100 m.
+pub fn parse_lever_arm(s: &str) -> std::result::Result<[f64; 3], String> {
     let r = parse_triple(s, "X,Y,Z in metres")?;
     if r.iter().all(|c| c.is_finite() && c.abs() <= 100.0) {
         Ok(r)

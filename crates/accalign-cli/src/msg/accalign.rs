@@ -1,5 +1,5 @@
 //! The project's own ROS 2 messages, `accalign_msgs/msg/{DTerms, Vertical, Alignment}`, written
-//! by `accalign replay` as CDR (conventions §5). Their `.msg` files are the ROS 2 interface
+//! by `accalign replay`, and `accalign_msgs/msg/Gravity`, written by `accalign gravity`, as CDR (conventions §5). Their `.msg` files are the ROS 2 interface
 //! package `accalign_msgs/` of the repository, embedded verbatim as the `ros2msg` schemas
 //! ([`super::ros2msg`]). A state that is not estimated is NaN with its flag false.
 
@@ -127,6 +127,40 @@ pub struct Alignment {
     pub lever_arm_estimated: [bool; 3],
 }
 
+/// `accalign_msgs/msg/Gravity`: one epoch of the gravity profile (theory §15).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Gravity {
+    /// Time of the epoch, frame of the IMU.
+    pub header: Header,
+    /// Latitude (deg).
+    pub latitude_deg: f64,
+    /// Longitude (deg).
+    pub longitude_deg: f64,
+    /// Height of the sensor (m).
+    pub height_m: f64,
+    /// Distance along the track (km).
+    pub distance_km: f64,
+    /// Measured upward specific force, lag applied, ties removed (mGal).
+    pub f_up_mgal: f64,
+    /// D = ḧ − E (mGal).
+    pub d_mgal: f64,
+    /// ḧ (mGal).
+    pub hddot_mgal: f64,
+    /// Eötvös correction E (mGal).
+    pub eotvos_mgal: f64,
+    /// Normal gravity (mGal).
+    pub normal_gravity_mgal: f64,
+    /// Filtered free-air disturbance (mGal).
+    pub disturbance_mgal: f64,
+    /// Unfiltered disturbance (mGal).
+    pub disturbance_raw_mgal: f64,
+    /// Predicted 1-sigma (mGal).
+    pub sigma_mgal: f64,
+    /// Within the filter's reach of an end or a gap.
+    pub edge: bool,
+}
+
+ros_message!(Gravity, "accalign_msgs/msg/Gravity", ros2msg::GRAVITY);
 ros_message!(DTerms, "accalign_msgs/msg/DTerms", ros2msg::D_TERMS);
 ros_message!(Vertical, "accalign_msgs/msg/Vertical", ros2msg::VERTICAL);
 ros_message!(Alignment, "accalign_msgs/msg/Alignment", ros2msg::ALIGNMENT);

@@ -198,6 +198,20 @@ pub struct LocationFix {
     pub position_covariance_type: Option<u8>,
 }
 
+/// `accalign.Gravimeter`: one reading of a scalar gravimeter (the upward specific force, in
+/// the unit `--gravimeter-units` names).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct JsonGravimeter {
+    /// Time of the reading; absent: the log time.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timestamp: Option<JsonTime>,
+    /// The reading.
+    pub value: f64,
+}
+
+impl JsonMessage for JsonGravimeter {
+    const SCHEMA: JsonSchemaDoc = schemas::ACCALIGN_GRAVIMETER;
+}
 impl JsonMessage for JsonImu {
     const SCHEMA: JsonSchemaDoc = schemas::ACCALIGN_IMU;
 }

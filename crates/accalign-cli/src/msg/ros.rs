@@ -339,6 +339,14 @@ pub struct TfMessage {
     pub transforms: Vec<TransformStamped>,
 }
 
+/// `std_msgs/msg/Float64`: one number (a scalar gravimeter's reading, in the unit its topic
+/// states). It has no header: its time is the message's log time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Float64 {
+    /// The value.
+    pub data: f64,
+}
+
 /// Implements [`RosMessage`] for a message struct: its schema name and `ros2msg` text.
 macro_rules! ros_message {
     ($ty:ty, $name:literal, $text:expr) => {
@@ -374,3 +382,4 @@ ros_message!(
 );
 ros_message!(Odometry, "nav_msgs/msg/Odometry", ros2msg::ODOMETRY);
 ros_message!(TfMessage, "tf2_msgs/msg/TFMessage", ros2msg::TF_MESSAGE);
+ros_message!(Float64, "std_msgs/msg/Float64", ros2msg::FLOAT64);

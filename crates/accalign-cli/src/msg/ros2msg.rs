@@ -60,6 +60,9 @@ macro_rules! header_deps {
     };
 }
 
+/// `std_msgs/msg/Float64`.
+pub const FLOAT64: &str = "float64 data\n";
+
 /// `sensor_msgs/msg/Imu`.
 pub const IMU: &str = concat!(
     "std_msgs/Header header\n",
@@ -183,6 +186,12 @@ pub const D_TERMS: &str = concat!(
     include_str!("../../../../accalign_msgs/msg/DTerms.msg"),
     header_deps!(),
     dep!("geometry_msgs/Vector3", vector3_msg!())
+);
+
+/// `accalign_msgs/msg/Gravity`.
+pub const GRAVITY: &str = concat!(
+    include_str!("../../../../accalign_msgs/msg/Gravity.msg"),
+    header_deps!()
 );
 
 /// `accalign_msgs/msg/Vertical`.

@@ -58,6 +58,10 @@ pub trait Sink {
     fn sample(&mut self, s: &SampleOut<'_>) -> Result<()>;
     /// A running estimate of the alignment.
     fn alignment(&mut self, t_ns: TimeNs, rec: &AlignmentRecord) -> Result<()>;
+    /// A navigation velocity as the track receives it (NED, m/s), before any smoothing.
+    fn nav_velocity(&mut self, t_ns: TimeNs, v_ned_mps: &Vector<Ned>) {
+        let _ = (t_ns, v_ned_mps);
+    }
 }
 
 /// A sink that drops every result: the engine's own cost, or a run for its summary only.
@@ -257,8 +261,10 @@ impl<'a> Engine<'a> {
         {
             self.attitudes.push(a.time.time_ns, &a.body_to_ned);
         }
-        if let Some(Ok(v)) = d.velocity {
-            self.push_velocity(v.time.time_ns, &v.velocity);
+        if let Some(Ok(v)) = d.velocity
+            && let Some(v_ned) = self.push_velocity(v.time.time_ns, &v.velocity)
+        {
+            sink.nav_velocity(v.time.time_ns, &v_ned);
         }
         if let Some(imu) = d.imu {
             self.result.imu_messages += 1;
@@ -284,7 +290,8 @@ impl<'a> Engine<'a> {
         true
     }
 
-    fn push_velocity(&mut self, t: TimeNs, v: &Velocity) {
+    /// Adds a velocity to the track; returns it in NED when it was used.
+    fn push_velocity(&mut self, t: TimeNs, v: &Velocity) -> Option<Vector<Ned>> {
         let v_ned = match v {
             Velocity::Ned(v) => Some(*v),
             Velocity::Body(vb) => self
@@ -294,10 +301,14 @@ impl<'a> Engine<'a> {
                 .map(|c| c * *vb),
         };
         match v_ned {
-            Some(v) if self.in_order(1, t) => self.track.push_velocity(t, &v),
+            Some(v) if self.in_order(1, t) => {
+                self.track.push_velocity(t, &v);
+                return Some(v);
+            }
             Some(_) => {}
             None => self.count(Rejected::NoAttitudeForBodyTwist),
         }
+        None
     }
 
     /// Ends the stream: every held sample is resolved.

@@ -9,12 +9,14 @@
 //! | module | content |
 //! | --- | --- |
 //! | [`scenario`] | the TOML format and its checks |
+//! | [`field`] | the gravity disturbance field and the scalar gravimeter |
 //! | [`profile`] | smooth C² time profiles with closed-form derivatives |
 //! | [`trajectory`] | segment planning, RK4 position integration, true readings |
 //! | [`sensor`] | accelerometer/gyro/GNSS error models (ChaCha8, fixed streams) |
 //! | [`writer`] | the simulated MCAP (ros2 / json) |
 //! | [`truth`] | the truth JSON |
 
+pub mod field;
 pub mod profile;
 pub mod scenario;
 pub mod sensor;
@@ -32,6 +34,7 @@ use crate::error::{Error, Result};
 use crate::output::{AtomicOutput, refuse_input};
 use crate::progress::Progress;
 
+use field::GravimeterModel;
 use scenario::Scenario;
 use sensor::{GnssModel, GnssReading, ImuModel, ImuReading};
 use trajectory::{Trajectory, TruthSample};
@@ -299,7 +302,12 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
         gyro_sigma_radps: imu.gyro_sigma_radps(),
         gnss: scenario.gnss,
         tf_static: scenario.mounting_tf_static,
+        gravimeter_topic: scenario.gravimeter.as_ref().map(|g| g.topic.as_str()),
     };
+    let mut gravimeter = scenario
+        .gravimeter
+        .as_ref()
+        .map(|g| (g.every, GravimeterModel::new(g, scenario.seed)));
     let mut log = LogWriter::new(out, format, &info)?;
     let mut prop = traj.propagator(rates.imu_hz, rates.substeps);
     let mut stats = TrajectoryStats::default();
@@ -340,6 +348,13 @@ pub fn simulate_observed<W: Write + Seek + Send + 'static>(
         if k.is_multiple_of(u64::from(rates.attitude_every)) && format == Format::Ros2 {
             log.attitude(t_ns, &reference_attitude(&truth, &mounting, scenario))?;
             stats.attitude_messages += 1;
+        }
+        if let Some((every, g)) = &mut gravimeter {
+            g.push(truth.t_s, -(truth.c_bn * truth.specific_force_mps2).z());
+            if k.is_multiple_of(u64::from(*every)) {
+                log.gravimeter(t_ns, g.read(truth.t_s))?;
+                stats.gravimeter_readings += 1;
+            }
         }
         if k.is_multiple_of(u64::from(rates.gnss_every)) {
             let fix = gnss.observe(&truth.nav);

@@ -38,6 +38,8 @@ use accalign_core::sensor::{NonOrthogonality, TriadErrors};
 use nalgebra::Matrix3;
 use serde::Deserialize;
 
+use super::field::{FieldFile, Gravimeter, GravimeterFile, GravityField};
+
 /// Default stamp of the first sample: 2023-11-14T22:13:20Z (s since the Unix epoch).
 pub const DEFAULT_START_TIME_UNIX_S: u64 = 1_700_000_000;
 
@@ -92,6 +94,8 @@ struct ScenarioFile {
     gnss: GnssFile,
     #[serde(default, rename = "segment")]
     segments: Vec<SegmentFile>,
+    gravity_field: Option<FieldFile>,
+    gravimeter: Option<GravimeterFile>,
 }
 
 fn default_start_time() -> u64 {
@@ -294,6 +298,10 @@ pub struct Scenario {
     pub gnss: GnssNoise,
     /// The motion, in order.
     pub segments: Vec<Segment>,
+    /// The gravity disturbance along the track (`[gravity_field]`), none when absent.
+    pub gravity_field: Option<GravityField>,
+    /// The scalar gravimeter (`[gravimeter]`), none when absent.
+    pub gravimeter: Option<Gravimeter>,
 }
 
 /// Initial state of the vehicle.
@@ -656,12 +664,24 @@ impl ScenarioFile {
                 "the scenario has no [[segment]]: at least one is needed".into(),
             ));
         }
+        let start = self.start.check()?;
+        let gravity_field = self
+            .gravity_field
+            .map(|f| f.check(start.lat_rad, start.lon_rad, start.h_m))
+            .transpose()?;
+        let gravimeter = self
+            .gravimeter
+            .map(|g| {
+                let every = divisor("gravimeter.rate_hz", g.rate_hz(), imu_hz)?;
+                g.check(every)
+            })
+            .transpose()?;
         let scenario = Scenario {
             name: self.name.unwrap_or_else(|| default_name.to_owned()),
             description: self.description,
             seed: self.seed,
             start_time_ns: start_time_ns(self.start_time_unix_s)?,
-            start: self.start.check()?,
+            start,
             rates: Rates {
                 imu_hz,
                 gnss_every: divisor("rates.gnss_hz", self.rates.gnss_hz, imu_hz)?,
@@ -679,6 +699,8 @@ impl ScenarioFile {
             installation: self.installation.check()?,
             gnss: self.gnss.check()?,
             segments,
+            gravity_field,
+            gravimeter,
         };
         if scenario.nominal_duration_s() > MAX_DURATION_S {
             return Err(ScenarioError::invalid(

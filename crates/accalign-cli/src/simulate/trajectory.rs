@@ -27,6 +27,7 @@ use accalign_core::motion::{
 use accalign_core::{Ellipsoid, WGS84};
 use core::f64::consts::PI;
 
+use super::field::GravityField;
 use super::profile::{Jet, Profile, Swing, Window};
 use super::scenario::{
     MAX_ABS_LATITUDE_DEG, MAX_DURATION_S, Scenario, ScenarioError, Segment, Start, TurnTiming, Wave,
@@ -102,6 +103,7 @@ pub struct Trajectory {
     g_bank_mps2: f64,
     mounting: Rotation<Body, Body>,
     compensator: Compensator,
+    field: Option<GravityField>,
     pieces: Vec<Piece>,
     duration_s: f64,
 }
@@ -158,6 +160,7 @@ impl Trajectory {
             g_bank_mps2,
             mounting: scenario.mounting.rotation(),
             compensator: Compensator::new(ell),
+            field: scenario.gravity_field.clone(),
             pieces,
             duration_s: t0_s,
         })
@@ -337,12 +340,19 @@ impl Trajectory {
         let k = self.kinematics(t_s);
         let nav = Self::nav_state(&k, lat, lon);
         let (c_bn, angular_rate_radps, vehicle_euler_rad) = self.attitude(&k, &nav);
+        let disturbance_mps2 = self
+            .field
+            .as_ref()
+            .map_or(0.0, |f| f.disturbance_mps2(lat, lon, nav.h_m));
+        // g_D = γ + δg: the disturbance adds to the specific force's up component.
+        let up = c_bn.inverse() * Vector::<Ned>::new(0.0, 0.0, -disturbance_mps2);
         TruthSample {
             index,
             t_s,
             nav,
             c_bn,
-            specific_force_mps2: self.compensator.expected_reading(&c_bn, &nav),
+            specific_force_mps2: self.compensator.expected_reading(&c_bn, &nav) + up,
+            disturbance_mps2,
             angular_rate_radps,
             angular_acceleration_radps2: self.angular_acceleration(t_s, lat, lon),
             d_ned_mps2: self.compensator.d_ned(&nav),
@@ -555,8 +565,11 @@ pub struct TruthSample {
     pub nav: NavState,
     /// Attitude of the IMU body FRD, `C_b^n`.
     pub c_bn: Rotation<Body, Ned>,
-    /// True specific force `f^b = C_n^b (D^n − g^n)` (m/s², IMU body FRD).
+    /// True specific force `f^b = C_n^b (D^n − g^n)` (m/s², IMU body FRD), `g^n` normal
+    /// gravity plus the scenario's disturbance.
     pub specific_force_mps2: Vector<Body>,
+    /// The gravity disturbance δg at the point (m/s², down; 0 without `[gravity_field]`).
+    pub disturbance_mps2: f64,
     /// True angular rate `ω_ib^b` (rad/s, IMU body FRD).
     pub angular_rate_radps: Vector<Body>,
     /// Its rate of change `dω_ib^b/dt` (rad/s², IMU body FRD), for the lever-arm terms.

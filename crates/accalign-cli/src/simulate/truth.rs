@@ -12,6 +12,7 @@ use accalign_core::names::Named;
 use accalign_core::sensor::TriadErrors;
 use serde::Serialize;
 
+use super::field::{Gravimeter, GravityField};
 use super::scenario::Scenario;
 use super::sensor::ImuReading;
 use super::trajectory::{SegmentSpan, Trajectory, TruthSample};
@@ -114,7 +115,35 @@ pub struct TrajectoryStats {
     pub d_terms_mgal: Stat3,
     /// The accelerometer bias in effect, b0 + random walk, FLU (m/s²).
     pub bias_flu_mps2: Stat3,
+    /// Number of gravimeter readings (0 without `[gravimeter]`).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub gravimeter_readings: u64,
+    /// The intervals at rest and the true gravity there (the base-station ties).
+    #[serde(skip)]
+    pub rest: Vec<RestInterval>,
 }
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
+/// An interval at rest: what a gravimetrist ties the survey to.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct RestInterval {
+    /// First sample at rest (s from the first sample).
+    pub start_s: f64,
+    /// Last sample at rest (s from the first sample).
+    pub end_s: f64,
+    /// The true gravity at the sensor there, γ + δg (mGal): the upward specific force at rest.
+    pub gravity_mgal: f64,
+    /// Latitude, longitude (deg) and height (m) of the point.
+    pub position: [f64; 3],
+    #[serde(skip)]
+    n: u64,
+}
+
+/// Speed below which a sample counts as at rest (m/s).
+const REST_SPEED_MPS: f64 = 1e-9;
 
 impl TrajectoryStats {
     /// Adds one IMU sample with `dt_s` = the IMU period (s).
@@ -140,6 +169,34 @@ impl TrajectoryStats {
             .push([d.d1_mps2, d.d2_mps2, d.d_mps2].map(|x| x * MPS2_TO_MGAL));
         self.bias_flu_mps2
             .push(reading.bias_mps2.to_flu().to_array());
+        self.push_rest(truth, dt_s);
+    }
+
+    fn push_rest(&mut self, truth: &TruthSample, dt_s: f64) {
+        let at_rest = truth.nav.v_ned_mps.norm() < REST_SPEED_MPS
+            && truth.nav.a_ned_mps2.norm() < REST_SPEED_MPS;
+        if !at_rest {
+            return;
+        }
+        let f_up = -(truth.c_bn * truth.specific_force_mps2).z() * MPS2_TO_MGAL;
+        match self.rest.last_mut() {
+            Some(r) if r.n > 0 && truth.t_s - r.end_s < 1.5 * dt_s => {
+                r.n += 1;
+                r.end_s = truth.t_s;
+                r.gravity_mgal += (f_up - r.gravity_mgal) / r.n as f64;
+            }
+            _ => self.rest.push(RestInterval {
+                start_s: truth.t_s,
+                end_s: truth.t_s,
+                gravity_mgal: f_up,
+                position: [
+                    truth.nav.lat_rad.to_degrees(),
+                    truth.nav.lon_rad.to_degrees(),
+                    truth.nav.h_m,
+                ],
+                n: 1,
+            }),
+        }
     }
 }
 
@@ -375,6 +432,10 @@ pub struct TruthReport {
     pub gnss_sigma: [f64; 3],
     /// Trajectory.
     pub trajectory: TrajectoryReport,
+    /// The gravity disturbance field, the gravimeter and the ties (with `[gravity_field]` or
+    /// `[gravimeter]`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<GravityReport>,
 }
 
 /// The model of conventions §3 as stored in every truth file.
@@ -399,7 +460,8 @@ pub struct ReportInputs<'a> {
 }
 
 /// Assembles the report.
-pub fn report(inputs: ReportInputs<'_>, stats: TrajectoryStats) -> TruthReport {
+pub fn report(inputs: ReportInputs<'_>, mut stats: TrajectoryStats) -> TruthReport {
+    let rest = std::mem::take(&mut stats.rest);
     let ReportInputs {
         scenario: s,
         trajectory,
@@ -492,5 +554,28 @@ pub fn report(inputs: ReportInputs<'_>, stats: TrajectoryStats) -> TruthReport {
                 .collect(),
             stats,
         },
+        gravity: GravityReport::of(s, rest),
+    }
+}
+
+/// The gravity truth of a survey: the field (with its anomalies, on the plane of the start),
+/// the gravimeter's errors and the intervals at rest with their true gravity.
+#[derive(Clone, Debug, Serialize)]
+pub struct GravityReport {
+    /// The disturbance field.
+    pub field: Option<GravityField>,
+    /// The gravimeter model (SI units).
+    pub gravimeter: Option<Gravimeter>,
+    /// The intervals at rest.
+    pub rest: Vec<RestInterval>,
+}
+
+impl GravityReport {
+    fn of(s: &Scenario, rest: Vec<RestInterval>) -> Option<Self> {
+        (s.gravity_field.is_some() || s.gravimeter.is_some()).then(|| Self {
+            field: s.gravity_field.clone(),
+            gravimeter: s.gravimeter.clone(),
+            rest,
+        })
     }
 }

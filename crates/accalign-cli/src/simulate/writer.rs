@@ -8,6 +8,7 @@
 //! | `ros2` | [`ATTITUDE_TOPIC`] | `geometry_msgs/msg/QuaternionStamped` (cdr) | true attitude of the IMU body FLU in world ENU (of the vehicle, `base_link`, with `[mounting] tf_static`) |
 //! | `ros2` | [`TF_STATIC_TOPIC`] | `tf2_msgs/msg/TFMessage` (cdr) | with `[mounting] tf_static`: one message at the first sample, `base_link → imu_link` with the mounting |
 //! | `json` | [`IMU_TOPIC`] | `accalign.Imu` (json) | as the ROS IMU, `axes = "FLU"`, no orientation |
+//! | both | `[gravimeter] topic` (`/gravimeter`) | `std_msgs/msg/Float64` (cdr) / `accalign.Gravimeter` (json) | with `[gravimeter]`: the scalar gravimeter's reading in its `units` |
 //! | `json` | [`NAV_TOPIC`] | `accalign.NavState` (json) | GNSS position and NED velocity (with noise), true `dv^n/dt` and true attitude `q_nb` (IMU body FRD → NED) |
 //!
 //! Every file also has a metadata record `accalign.simulate` (scenario name, seed, format,
@@ -24,10 +25,12 @@ use mcap::{Attachment, Compression, WriteOptions};
 
 use crate::error::{Error, Result};
 use crate::msg::EncodeError;
-use crate::msg::json::{Axes, JsonImu, JsonMessage, JsonTime, NavState as JsonNavState, Ned3};
+use crate::msg::json::{
+    Axes, JsonGravimeter, JsonImu, JsonMessage, JsonTime, NavState as JsonNavState, Ned3,
+};
 use crate::msg::ros::{
-    Header, Imu, NavSatFix, NavSatStatus, Quaternion, QuaternionStamped, RosMessage, TfMessage,
-    Time, Transform, TransformStamped, Twist, TwistStamped, Vector3,
+    Float64, Header, Imu, NavSatFix, NavSatStatus, Quaternion, QuaternionStamped, RosMessage,
+    TfMessage, Time, Transform, TransformStamped, Twist, TwistStamped, Vector3,
 };
 use crate::output::channels::{json_channel, metadata, ros_channel};
 use crate::output::{McapOutput, Sequence, Target, write_error};
@@ -106,6 +109,8 @@ pub struct LogInfo<'a> {
     pub gnss: GnssNoise,
     /// Write the mounting as `/tf_static` (`ros2` only).
     pub tf_static: bool,
+    /// Topic of the scalar gravimeter, when the scenario has one.
+    pub gravimeter_topic: Option<&'a str>,
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -116,6 +121,7 @@ struct Channels {
     attitude: u16,
     nav: u16,
     tf: u16,
+    gravimeter: u16,
 }
 
 fn encode_error(e: EncodeError) -> Error {
@@ -165,10 +171,18 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
             .create(w)
             .map_err(write_error)?;
         write_provenance(&mut mcap, format, info)?;
-        let ch = match format {
+        let mut ch = match format {
             Format::Ros2 => ros_channels(&mut mcap, info.tf_static)?,
             Format::Json | Format::JsonIncrements => json_channels(&mut mcap)?,
         };
+        if let Some(topic) = info.gravimeter_topic {
+            ch.gravimeter = match format {
+                Format::Ros2 => ros_channel::<Float64, W>(&mut mcap, topic)?,
+                Format::Json | Format::JsonIncrements => {
+                    json_channel(&mut mcap, JsonGravimeter::SCHEMA, topic)?
+                }
+            };
+        }
         let (sa, sg) = (info.accel_sigma_mps2.powi(2), info.gyro_sigma_radps.powi(2));
         let mut orientation_covariance = [0.0; 9];
         orientation_covariance[0] = -1.0;
@@ -348,6 +362,21 @@ impl<W: Write + Seek + Send + 'static> LogWriter<W> {
         self.put(self.ch.nav, t_ns, &data)
     }
 
+    /// One gravimeter reading at `t_ns`, in the unit of its topic: `std_msgs/msg/Float64`
+    /// (`ros2`, no header: the log time is the stamp) or `accalign.Gravimeter` (`json`).
+    pub fn gravimeter(&mut self, t_ns: u64, value: f64) -> Result<()> {
+        let data = match self.format {
+            Format::Ros2 => Float64 { data: value }.encode(),
+            Format::Json | Format::JsonIncrements => JsonGravimeter {
+                timestamp: Some(JsonTime::from_ns(t_ns)),
+                value,
+            }
+            .encode(),
+        }
+        .map_err(encode_error)?;
+        self.put(self.ch.gravimeter, t_ns, &data)
+    }
+
     /// Writes the summary and footer and hands back the sink, flushed.
     pub fn finish(self) -> Result<W> {
         self.out.finish()
@@ -388,6 +417,7 @@ fn ros_channels<W: Write + Seek>(mcap: &mut mcap::Writer<W>, tf_static: bool) ->
         velocity: ros_channel::<TwistStamped, W>(mcap, VELOCITY_TOPIC)?,
         attitude: ros_channel::<QuaternionStamped, W>(mcap, ATTITUDE_TOPIC)?,
         nav: 0,
+        gravimeter: 0,
         tf: if tf_static {
             ros_channel::<TfMessage, W>(mcap, TF_STATIC_TOPIC)?
         } else {

@@ -1,0 +1,363 @@
+//! `accalign gravity`: the free-air gravity disturbance along the track (theory §15), for
+//! airborne and marine gravimetry.
+//!
+//! A replay of the log gives, per IMU sample, the navigation state, the motion term
+//! `D = ḧ − E` and the IMU's upward specific force. The measurement is a scalar gravimeter
+//! channel when the log has one, else the IMU's vertical channel. Then:
+//!
+//! | step | module |
+//! | --- | --- |
+//! | the lag of the measurement against the navigation data | [`lag`] |
+//! | ties at rest: offset and linear drift | [`ties`] |
+//! | epochs, the filter on every term, `δg = f_up − D − γ`, its 1-sigma | [`profile`], [`filter`], [`noise`] |
+//! | lines and crossovers of a campaign | [`crossover`] |
+//! | the CSV, the summary and the `/accalign/gravity` channel | [`output`] |
+
+pub mod crossover;
+pub mod filter;
+pub mod lag;
+pub mod noise;
+pub mod output;
+pub mod profile;
+pub mod series;
+pub mod ties;
+
+use crate::error::{Error, Result};
+use crate::replay::{ReplayOptions, replay};
+use crate::simulate::field::GravimeterUnits;
+
+use filter::Filter;
+use lag::{Lag, Series};
+use profile::{Columns, NoiseModel, Samples};
+use series::{GravitySink, ImuSeries, Measurement};
+use ties::{Drift, TieData, TieSpec};
+
+/// Default epoch rate of the profile (Hz).
+pub const DEFAULT_RATE_HZ: f64 = 1.0;
+/// Default search range of the lag (s).
+pub const DEFAULT_MAX_LAG_S: f64 = 2.0;
+
+/// Everything `accalign gravity` needs for one log.
+#[derive(Clone, Debug)]
+pub struct GravityOptions {
+    /// The replay (input, position, mounting, …); the input channels are always read whole.
+    pub replay: ReplayOptions,
+    /// The gravimeter's topic; none: the one channel of a gravimeter schema, else the IMU.
+    pub gravimeter_topic: Option<String>,
+    /// Units of the gravimeter's values.
+    pub gravimeter_units: GravimeterUnits,
+    /// The low-pass applied to every term.
+    pub filter: Filter,
+    /// Epoch rate of the profile (Hz).
+    pub rate_hz: f64,
+    /// The lag, when known (s); none: estimated within ±`max_lag_s`.
+    pub lag_s: Option<f64>,
+    /// Search range of the lag (s); 0: no lag.
+    pub max_lag_s: f64,
+    /// Sensor position from the navigation point (GNSS antenna), IMU message axes (m).
+    pub lever_arm_m: [f64; 3],
+    /// Ties given; none: the intervals at rest found in the log.
+    pub ties: Vec<TieSpec>,
+    /// Largest drift accepted (mGal/h).
+    pub max_drift_mgal_per_h: f64,
+    /// Navigation velocity noise per epoch (m/s); none: estimated from the log.
+    pub nav_sigma_mps: Option<f64>,
+}
+
+impl GravityOptions {
+    /// Defaults for `replay`: auto-detected gravimeter in mGal, the default filter, 1 Hz
+    /// epochs, the lag searched within ±2 s, ties found at rest.
+    pub fn new(replay: ReplayOptions) -> Self {
+        Self {
+            replay,
+            gravimeter_topic: None,
+            gravimeter_units: GravimeterUnits::Mgal,
+            filter: Filter::default(),
+            rate_hz: DEFAULT_RATE_HZ,
+            lag_s: None,
+            max_lag_s: DEFAULT_MAX_LAG_S,
+            lever_arm_m: [0.0; 3],
+            ties: Vec::new(),
+            max_drift_mgal_per_h: ties::DEFAULT_MAX_DRIFT_MGAL_PER_H,
+            nav_sigma_mps: None,
+        }
+    }
+}
+
+/// How the lag was found.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "source")]
+pub enum LagSource {
+    /// Estimated by cross-correlation.
+    Estimated(LagReport),
+    /// Given with `--lag`.
+    Given {
+        /// The lag (s).
+        lag_s: f64,
+    },
+    /// None (`--max-lag 0`).
+    None,
+}
+
+/// The estimated lag as reported.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct LagReport {
+    /// The lag (s).
+    pub lag_s: f64,
+    /// Its 1-sigma (s).
+    pub sigma_s: f64,
+    /// Fitted gain.
+    pub gain: f64,
+    /// Correlation at the lag.
+    pub correlation: f64,
+    /// Search range (s).
+    pub max_lag_s: f64,
+}
+
+impl LagSource {
+    /// The lag applied (s).
+    pub fn lag_s(&self) -> f64 {
+        match *self {
+            Self::Estimated(r) => r.lag_s,
+            Self::Given { lag_s } => lag_s,
+            Self::None => 0.0,
+        }
+    }
+}
+
+/// The profile of one log and how it was made.
+#[derive(Clone, Debug)]
+pub struct Gravity {
+    /// The log.
+    pub input: String,
+    /// Stamp of the log's first message (ns since the Unix epoch): the profile's time origin.
+    pub t0_ns: u64,
+    /// What was measured.
+    pub measurement: Measurement,
+    /// The filter.
+    pub filter: Filter,
+    /// Its reach to either side (s).
+    pub filter_half_span_s: f64,
+    /// Epoch rate (Hz).
+    pub rate_hz: f64,
+    /// The lag.
+    pub lag: LagSource,
+    /// Ties and drift.
+    pub drift: Drift,
+    /// The noise the prediction propagates.
+    pub noise: NoiseModel,
+    /// Lever arm used (m, IMU message axes).
+    pub lever_arm_m: [f64; 3],
+    /// The epochs.
+    pub profile: Columns,
+    /// Warnings for the user.
+    pub warnings: Vec<String>,
+}
+
+/// Profiles one log. Errors (conventions §6): the replay's own; no vertical channel (3); a
+/// gravimeter channel without readings (3); a filter longer than the log (2); ties that
+/// disagree or a lag that cannot be found (65).
+pub fn run(opts: &GravityOptions) -> Result<Gravity> {
+    let mut ro = opts.replay.clone();
+    ro.copy_input = true;
+    let mut sink = GravitySink::new(
+        opts.gravimeter_topic.clone(),
+        opts.gravimeter_units,
+        opts.lever_arm_m,
+    );
+    let summary = replay(&ro, &mut sink)?;
+    let path = ro.input.display().to_string();
+    let in_log = |e: String| Error::data(format!("{path}: {e}"));
+    let mut warnings = Vec::new();
+    if sink.measurement == Measurement::Imu && summary.input.attitude_topic.is_none() {
+        return Err(Error::channel(format!(
+            "{path}: no vertical channel: the log has no gravimeter channel ({} or {}) and no attitude to turn the IMU's specific force to the vertical; name the gravimeter with --gravimeter-topic",
+            series::FLOAT64_SCHEMA,
+            series::GRAVIMETER_SCHEMA
+        )));
+    }
+    let imu = &sink.imu;
+    let d_sensor = sensor_d(imu);
+    let (mt, mv) = match &sink.measurement {
+        Measurement::Imu => (imu.t_s.as_slice(), imu.f_up_imu_mps2.as_slice()),
+        Measurement::Gravimeter { topic, .. } => {
+            if sink.gravimeter.t_s.len() < 20 {
+                return Err(Error::channel(format!(
+                    "{path}: the gravimeter channel {topic} has {} usable readings ({} rejected): at least 20 are needed",
+                    sink.gravimeter.t_s.len(),
+                    sink.rejected_readings
+                )));
+            }
+            (
+                sink.gravimeter.t_s.as_slice(),
+                sink.gravimeter.value_mps2.as_slice(),
+            )
+        }
+    };
+    let lag = find_lag(
+        opts,
+        Series { t_s: mt, x: mv },
+        Series {
+            t_s: &imu.t_s,
+            x: &d_sensor,
+        },
+    )
+    .map_err(in_log)?;
+    let shift = lag.lag_s();
+    let measured: Vec<f64> = imu
+        .t_s
+        .iter()
+        .map(|&t| value_at(mt, mv, t + shift))
+        .collect();
+    let noise = noise_model(opts, &sink, mt, mv);
+    let speed: Vec<f64> = imu.v_ne_mps.iter().map(|v| v[0].hypot(v[1])).collect();
+    let specs = if opts.ties.is_empty() {
+        let found = ties::find_rest(&imu.t_s, &speed);
+        if found.is_empty() {
+            warnings.push("no tie: no --tie given and no interval at rest found; the profile's level carries the measurement's unknown offset".to_owned());
+        }
+        found
+    } else {
+        opts.ties.clone()
+    };
+    let drift = ties::fit(
+        &specs,
+        &TieData {
+            t_s: &imu.t_s,
+            measurement_mps2: &measured,
+            gamma_mps2: &imu.gamma_mps2,
+        },
+        noise.measurement_sigma_mps2,
+        opts.max_drift_mgal_per_h,
+    )
+    .map_err(in_log)?;
+    if drift.ties.iter().any(|t| t.source == "normal gravity") {
+        warnings.push("ties found at rest, taken at normal gravity: the profile's level is relative to the station's own disturbance (give --tie START,END,GRAVITY_mGal for absolute values)".to_owned());
+    }
+    let duration = imu.t_s.last().copied().unwrap_or(0.0) - imu.t_s.first().copied().unwrap_or(0.0);
+    opts.filter
+        .check(opts.rate_hz, duration)
+        .map_err(|e| Error::usage(format!("{path}: --filter: {e}")))?;
+    let h_sensor: Vec<f64> = imu
+        .h_m
+        .iter()
+        .zip(&imu.lever_up_m)
+        .map(|(h, l)| h + l)
+        .collect();
+    let samples = Samples {
+        t_s: &imu.t_s,
+        lat_rad: &imu.lat_rad,
+        lon_rad: &imu.lon_rad,
+        h_m: &h_sensor,
+        v_ne_mps: &imu.v_ne_mps,
+        measurement_mps2: &measured,
+        d_mps2: &d_sensor,
+        eotvos_mps2: &imu.eotvos_mps2,
+        gamma_mps2: &imu.gamma_mps2,
+    };
+    let profile = profile::build(&samples, &drift, &opts.filter, opts.rate_hz, &noise);
+    Ok(Gravity {
+        input: path,
+        t0_ns: sink.t0_ns(),
+        measurement: sink.measurement.clone(),
+        filter: opts.filter,
+        filter_half_span_s: opts.filter.half_span_s(opts.rate_hz),
+        rate_hz: opts.rate_hz,
+        lag,
+        drift,
+        noise,
+        lever_arm_m: opts.lever_arm_m,
+        profile,
+        warnings,
+    })
+}
+
+/// D of the sensor: the navigation point's D plus the lever arm's vertical acceleration
+/// `d²(−(C_b^n r)_D)/dt²` (central differences on the IMU grid).
+fn sensor_d(imu: &ImuSeries) -> Vec<f64> {
+    let (t, l) = (&imu.t_s, &imu.lever_up_m);
+    let n = t.len();
+    (0..n)
+        .map(|i| {
+            let lever = if i == 0 || i + 1 >= n {
+                0.0
+            } else {
+                let (h0, h1) = (t[i] - t[i - 1], t[i + 1] - t[i]);
+                2.0 * ((l[i + 1] - l[i]) / h1 - (l[i] - l[i - 1]) / h0) / (h0 + h1)
+            };
+            imu.d_mps2[i] + lever
+        })
+        .collect()
+}
+
+/// `x` at `at` by linear interpolation of `(t, x)`; NaN outside the span.
+fn value_at(t: &[f64], x: &[f64], at: f64) -> f64 {
+    let (Some(&first), Some(&last)) = (t.first(), t.last()) else {
+        return f64::NAN;
+    };
+    if !(first..=last).contains(&at) {
+        return f64::NAN;
+    }
+    let j = t.partition_point(|&v| v < at).clamp(1, t.len() - 1);
+    let w = (at - t[j - 1]) / (t[j] - t[j - 1]);
+    x[j - 1] + w * (x[j] - x[j - 1])
+}
+
+fn find_lag(
+    opts: &GravityOptions,
+    m: Series<'_>,
+    nav: Series<'_>,
+) -> std::result::Result<LagSource, String> {
+    if let Some(lag_s) = opts.lag_s {
+        return Ok(LagSource::Given { lag_s });
+    }
+    if opts.max_lag_s <= 0.0 {
+        return Ok(LagSource::None);
+    }
+    let Lag {
+        lag_s,
+        sigma_s,
+        gain,
+        correlation,
+        ..
+    } = lag::estimate(m, nav, opts.max_lag_s)?;
+    Ok(LagSource::Estimated(LagReport {
+        lag_s,
+        sigma_s,
+        gain,
+        correlation,
+        max_lag_s: opts.max_lag_s,
+    }))
+}
+
+/// The white noises of the measurement and of the navigation velocity, from their own series
+/// (or `--nav-sigma`).
+fn noise_model(opts: &GravityOptions, sink: &GravitySink, mt: &[f64], mv: &[f64]) -> NoiseModel {
+    let v = &sink.nav_velocity;
+    let vt: Vec<f64> = v.iter().map(|(t, _)| *t).collect();
+    let axis = |k: usize| {
+        let x: Vec<f64> = v.iter().map(|(_, v)| v[k]).collect();
+        noise::white_sigma(&x).unwrap_or(0.0)
+    };
+    let (velocity_sigma_mps, velocity_source) = match opts.nav_sigma_mps {
+        Some(s) => ([s; 3], "given"),
+        None => ([axis(0), axis(1), axis(2)], "estimated"),
+    };
+    NoiseModel {
+        measurement_sigma_mps2: noise::white_sigma(mv).unwrap_or(0.0),
+        measurement_interval_s: noise::median_interval_s(mt).unwrap_or(0.0),
+        velocity_sigma_mps,
+        velocity_interval_s: noise::median_interval_s(&vt).unwrap_or(0.0),
+        velocity_source,
+    }
+}
+
+/// The disturbance's statistics over the epochs away from the edges (mGal): mean, RMS of the
+/// predicted 1-sigma.
+pub fn interior_stats(c: &Columns) -> (f64, f64, usize) {
+    let idx: Vec<usize> = (0..c.t_s.len()).filter(|&i| !c.edge[i]).collect();
+    let n = idx.len().max(1) as f64;
+    let mean = idx.iter().map(|&i| c.disturbance_mgal[i]).sum::<f64>() / n;
+    let sigma = (idx.iter().map(|&i| c.sigma_mgal[i].powi(2)).sum::<f64>() / n).sqrt();
+    (mean, sigma, idx.len())
+}

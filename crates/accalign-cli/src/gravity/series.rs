@@ -1,0 +1,247 @@
+//! What `accalign gravity` takes from a replay: per compensated IMU sample the navigation
+//! state, the D terms and the IMU's own vertical channel; the readings of a scalar gravimeter
+//! channel; the navigation velocities as logged (for their noise).
+
+use accalign_core::frames::{Ned, Vector};
+
+use crate::error::{Error, Result};
+use crate::input::{ChannelInfo, LogInfo, LogMessage};
+use crate::msg::json::{JsonGravimeter, JsonMessage};
+use crate::msg::ros::{Float64, RosMessage};
+use crate::replay::engine::{SampleOut, Sink};
+use crate::replay::nav::TimeNs;
+use crate::replay::records::{AlignmentRecord, in_sensor_axes};
+use crate::simulate::field::GravimeterUnits;
+
+/// Schema of a CDR gravimeter channel.
+pub const FLOAT64_SCHEMA: &str = "std_msgs/msg/Float64";
+/// Schema of a JSON gravimeter channel.
+pub const GRAVIMETER_SCHEMA: &str = "accalign.Gravimeter";
+
+/// Per compensated IMU sample (times in s from the log's first message).
+#[derive(Clone, Debug, Default)]
+pub struct ImuSeries {
+    /// Time (s from the log's first message).
+    pub t_s: Vec<f64>,
+    /// Latitude (rad).
+    pub lat_rad: Vec<f64>,
+    /// Longitude (rad).
+    pub lon_rad: Vec<f64>,
+    /// Height above the ellipsoid (m).
+    pub h_m: Vec<f64>,
+    /// North and east velocity (m/s).
+    pub v_ne_mps: Vec<[f64; 2]>,
+    /// The vertical D term, `D = ḧ − E` (m/s²).
+    pub d_mps2: Vec<f64>,
+    /// The Eötvös correction E (m/s²).
+    pub eotvos_mps2: Vec<f64>,
+    /// Normal gravity γ(φ, h) (m/s²).
+    pub gamma_mps2: Vec<f64>,
+    /// The IMU's upward specific force, `−(C_b^n f_meas)_D` (m/s²).
+    pub f_up_imu_mps2: Vec<f64>,
+    /// Height of the sensor above the navigation point, `−(C_b^n r)_D` for the lever arm r
+    /// (m; r given in the IMU message axes).
+    pub lever_up_m: Vec<f64>,
+}
+
+/// The readings of one scalar channel, in m/s².
+#[derive(Clone, Debug, Default)]
+pub struct Readings {
+    /// Time (s from the log's first message).
+    pub t_s: Vec<f64>,
+    /// Value (m/s²).
+    pub value_mps2: Vec<f64>,
+}
+
+/// Which channel is the measurement.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Measurement {
+    /// The IMU's vertical channel through the log's attitude.
+    Imu,
+    /// A scalar gravimeter channel.
+    Gravimeter {
+        /// Its topic.
+        topic: String,
+        /// Units of its values.
+        units: GravimeterUnits,
+    },
+}
+
+/// Collects the series of one replay.
+#[derive(Debug)]
+pub struct GravitySink {
+    /// Per-IMU-sample series.
+    pub imu: ImuSeries,
+    /// The gravimeter's readings (empty for [`Measurement::Imu`]).
+    pub gravimeter: Readings,
+    /// Navigation velocities as logged, NED (s from the first message, m/s).
+    pub nav_velocity: Vec<(f64, [f64; 3])>,
+    /// Messages of the gravimeter channel that did not decode or were not finite.
+    pub rejected_readings: u64,
+    requested: Option<String>,
+    units: GravimeterUnits,
+    lever_arm_m: [f64; 3],
+    channel: Option<(u16, bool)>,
+    t0_ns: Option<u64>,
+    /// The measurement in use, known after [`Sink::begin`].
+    pub measurement: Measurement,
+}
+
+impl GravitySink {
+    /// A sink for the gravimeter on `topic` (or auto-detected), its values in `units`; the
+    /// sensor `lever_arm_m` from the navigation point in the IMU message axes (m).
+    pub fn new(topic: Option<String>, units: GravimeterUnits, lever_arm_m: [f64; 3]) -> Self {
+        Self {
+            imu: ImuSeries::default(),
+            gravimeter: Readings::default(),
+            nav_velocity: Vec::new(),
+            rejected_readings: 0,
+            requested: topic,
+            units,
+            lever_arm_m,
+            channel: None,
+            t0_ns: None,
+            measurement: Measurement::Imu,
+        }
+    }
+
+    fn seconds(&self, t_ns: TimeNs) -> f64 {
+        let t0 = self.t0_ns.unwrap_or(t_ns);
+        (t_ns as i128 - t0 as i128) as f64 * 1e-9
+    }
+
+    /// The log's first message time (ns), after [`Sink::begin`].
+    pub fn t0_ns(&self) -> u64 {
+        self.t0_ns.unwrap_or(0)
+    }
+
+    fn choose(&mut self, info: &LogInfo) -> Result<()> {
+        let is_gravimeter = |c: &ChannelInfo| {
+            (c.schema_name == FLOAT64_SCHEMA && c.message_encoding == "cdr")
+                || (c.schema_name == GRAVIMETER_SCHEMA && c.message_encoding == "json")
+        };
+        let chosen: Option<&ChannelInfo> = match &self.requested {
+            Some(topic) => {
+                let c = info
+                    .channels
+                    .values()
+                    .find(|c| &c.topic == topic)
+                    .ok_or_else(|| {
+                        Error::channel(format!(
+                            "{}: --gravimeter-topic {topic}: no such channel",
+                            info.path.display()
+                        ))
+                    })?;
+                if !is_gravimeter(c) {
+                    return Err(Error::channel(format!(
+                        "{}: --gravimeter-topic {topic} has schema `{}` ({}): a gravimeter channel is {FLOAT64_SCHEMA} (cdr) or {GRAVIMETER_SCHEMA} (json)",
+                        info.path.display(),
+                        c.schema_name,
+                        c.message_encoding
+                    )));
+                }
+                Some(c)
+            }
+            None => {
+                let found: Vec<&ChannelInfo> = info
+                    .channels
+                    .values()
+                    .filter(|c| is_gravimeter(c))
+                    .collect();
+                match found.as_slice() {
+                    [] => None,
+                    [one] => Some(*one),
+                    many => {
+                        return Err(Error::channel(format!(
+                            "{}: {} channels could be the gravimeter ({}): name one with --gravimeter-topic",
+                            info.path.display(),
+                            many.len(),
+                            many.iter()
+                                .map(|c| c.topic.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        )));
+                    }
+                }
+            }
+        };
+        if let Some(c) = chosen {
+            self.channel = Some((c.id, c.message_encoding == "json"));
+            self.measurement = Measurement::Gravimeter {
+                topic: c.topic.clone(),
+                units: self.units,
+            };
+        }
+        Ok(())
+    }
+
+    fn reading(&mut self, msg: &LogMessage, json: bool) {
+        let decoded = if json {
+            JsonGravimeter::decode(&msg.data).ok().map(|g| {
+                (
+                    g.timestamp
+                        .and_then(|t| t.to_ns())
+                        .unwrap_or(msg.log_time_ns),
+                    g.value,
+                )
+            })
+        } else {
+            Float64::decode(&msg.data)
+                .ok()
+                .map(|g| (msg.log_time_ns, g.data))
+        };
+        match decoded {
+            Some((t_ns, v)) if v.is_finite() => {
+                let t = self.seconds(t_ns);
+                self.gravimeter.t_s.push(t);
+                self.gravimeter.value_mps2.push(v * self.units.to_mps2());
+            }
+            _ => self.rejected_readings += 1,
+        }
+    }
+}
+
+impl Sink for GravitySink {
+    fn begin(&mut self, info: &LogInfo) -> Result<()> {
+        self.t0_ns = info.start_ns;
+        self.choose(info)
+    }
+
+    fn copy(&mut self, msg: &LogMessage) -> Result<()> {
+        if let Some((id, json)) = self.channel
+            && msg.channel_id == id
+        {
+            self.reading(msg, json);
+        }
+        Ok(())
+    }
+
+    fn sample(&mut self, s: &SampleOut<'_>) -> Result<()> {
+        let t = self.seconds(s.t_ns);
+        let c = &mut self.imu;
+        let st = &s.state;
+        c.t_s.push(t);
+        c.lat_rad.push(st.lat_rad);
+        c.lon_rad.push(st.lon_rad);
+        c.h_m.push(st.h_m);
+        c.v_ne_mps.push([st.v_ned_mps.north(), st.v_ned_mps.east()]);
+        c.d_mps2.push(s.out.d_terms.d_mps2);
+        c.eotvos_mps2.push(s.out.eotvos_mps2);
+        c.gamma_mps2.push(s.out.normal_gravity_mps2);
+        c.f_up_imu_mps2
+            .push(-(s.c_bn * s.imu.specific_force_mps2).z());
+        // Given in the IMU message axes; FLU ↔ FRD is its own inverse.
+        let [x, y, z] = in_sensor_axes(self.lever_arm_m, s.imu.sensor_axes);
+        c.lever_up_m.push(-(s.c_bn * Vector::new(x, y, z)).z());
+        Ok(())
+    }
+
+    fn alignment(&mut self, _: TimeNs, _: &AlignmentRecord) -> Result<()> {
+        Ok(())
+    }
+
+    fn nav_velocity(&mut self, t_ns: TimeNs, v_ned_mps: &Vector<Ned>) {
+        let t = self.seconds(t_ns);
+        self.nav_velocity.push((t, v_ned_mps.to_array()));
+    }
+}
