@@ -12,10 +12,11 @@
 //!   starts in its steady state for the first value.
 //!
 //! Where to cut the Gaussian: the kernel's value at the cut is a step, and a step passes the
-//! high-frequency noise of differentiated navigation data unfiltered. For σ = 120 s at 10 Hz,
-//! heights with 5 cm white noise differentiated twice give 0.005 mGal of filtered noise with
-//! the whole kernel; cut at ±3σ the step adds 2.6 mGal, at ±6σ nothing measurable
-//! (`tests::a_cut_at_three_sigma_passes_differentiated_height_noise`).
+//! high-frequency noise of differentiated navigation data unfiltered. Heights with 5 cm of
+//! white noise at 10 Hz, differentiated twice and filtered with σ = 120 s, leave 0.0046 mGal
+//! with the whole kernel; cut at ±3σ 3.7 mGal, at ±4σ 0.11 mGal, at ±5σ 0.0048 mGal, at ±6σ
+//! the whole kernel's value to 1e-6 (`tests::a_cut_at_three_sigma_passes_differentiated_height_noise`;
+//! σ = 60 s: 7.4, 0.22, 0.026, 0.026 mGal). Hence the default cut of 6σ.
 
 use std::fmt;
 use std::str::FromStr;
@@ -24,7 +25,7 @@ use std::str::FromStr;
 pub const DEFAULT_GAUSSIAN_CUT: f64 = 6.0;
 
 /// Relative size below which the Butterworth's impulse response counts as ended.
-const BUTTERWORTH_TAIL: f64 = 1e-6;
+const BUTTERWORTH_TAIL: f64 = 1e-4;
 
 /// A zero-phase low-pass filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,7 +145,7 @@ impl Filter {
     }
 
     /// How far the filter reaches to either side (s): the Gaussian's cut, the time after
-    /// which the Butterworth's two-pass impulse response stays below 1e-6 of its peak.
+    /// which the Butterworth's two-pass impulse response stays below 1e-4 of its peak.
     pub fn half_span_s(&self, rate_hz: f64) -> f64 {
         match *self {
             Self::Gaussian { sigma_s, cut } => sigma_s * cut,

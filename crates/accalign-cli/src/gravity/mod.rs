@@ -23,13 +23,14 @@ pub mod series;
 pub mod ties;
 
 use crate::error::{Error, Result};
+use crate::input::{Input, InputOptions, Roles};
 use crate::replay::{ReplayOptions, replay};
 use crate::simulate::field::GravimeterUnits;
 
 use filter::Filter;
 use lag::{Lag, Series};
 use profile::{Columns, NoiseModel, Samples};
-use series::{GravitySink, ImuSeries, Measurement};
+use series::{GravitySink, ImuSeries, Source};
 use ties::{Drift, TieData, TieSpec};
 
 /// Default epoch rate of the profile (Hz).
@@ -133,7 +134,7 @@ pub struct Gravity {
     /// Stamp of the log's first message (ns since the Unix epoch): the profile's time origin.
     pub t0_ns: u64,
     /// What was measured.
-    pub measurement: Measurement,
+    pub measurement: Source,
     /// The filter.
     pub filter: Filter,
     /// Its reach to either side (s).
@@ -160,27 +161,17 @@ pub struct Gravity {
 pub fn run(opts: &GravityOptions) -> Result<Gravity> {
     let mut ro = opts.replay.clone();
     ro.copy_input = true;
-    let mut sink = GravitySink::new(
-        opts.gravimeter_topic.clone(),
-        opts.gravimeter_units,
-        opts.lever_arm_m,
-    );
-    let summary = replay(&ro, &mut sink)?;
     let path = ro.input.display().to_string();
+    let source = vertical_channel(opts)?;
+    let mut sink = GravitySink::new(source, opts.lever_arm_m);
+    replay(&ro, &mut sink)?;
     let in_log = |e: String| Error::data(format!("{path}: {e}"));
     let mut warnings = Vec::new();
-    if sink.measurement == Measurement::Imu && summary.input.attitude_topic.is_none() {
-        return Err(Error::channel(format!(
-            "{path}: no vertical channel: the log has no gravimeter channel ({} or {}) and no attitude to turn the IMU's specific force to the vertical; name the gravimeter with --gravimeter-topic",
-            series::FLOAT64_SCHEMA,
-            series::GRAVIMETER_SCHEMA
-        )));
-    }
     let imu = &sink.imu;
     let d_sensor = sensor_d(imu);
-    let (mt, mv) = match &sink.measurement {
-        Measurement::Imu => (imu.t_s.as_slice(), imu.f_up_imu_mps2.as_slice()),
-        Measurement::Gravimeter { topic, .. } => {
+    let (mt, mv) = match &sink.source {
+        Source::Imu => (imu.t_s.as_slice(), imu.f_up_imu_mps2.as_slice()),
+        Source::Gravimeter { topic, .. } => {
             if sink.gravimeter.t_s.len() < 20 {
                 return Err(Error::channel(format!(
                     "{path}: the gravimeter channel {topic} has {} usable readings ({} rejected): at least 20 are needed",
@@ -259,7 +250,7 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
     Ok(Gravity {
         input: path,
         t0_ns: sink.t0_ns(),
-        measurement: sink.measurement.clone(),
+        measurement: sink.source.clone(),
         filter: opts.filter,
         filter_half_span_s: opts.filter.half_span_s(opts.rate_hz),
         rate_hz: opts.rate_hz,
@@ -270,6 +261,31 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         profile,
         warnings,
     })
+}
+
+/// The measurement of the log: its gravimeter channel, else the IMU's vertical channel, which
+/// needs an attitude (3 without either).
+fn vertical_channel(opts: &GravityOptions) -> Result<Source> {
+    let input = Input::open(&opts.replay.input, InputOptions::default())?;
+    let info = input.info();
+    let source = series::choose(
+        info,
+        opts.gravimeter_topic.as_deref(),
+        opts.gravimeter_units,
+    )?;
+    if source == Source::Imu
+        && Roles::detect(info, &opts.replay.overrides)?
+            .attitude
+            .is_none()
+    {
+        return Err(Error::channel(format!(
+            "{}: no vertical channel: the log has no gravimeter channel ({} or {}) and no attitude to turn the IMU's specific force to the vertical; name the gravimeter with --gravimeter-topic",
+            opts.replay.input.display(),
+            series::FLOAT64_SCHEMA,
+            series::GRAVIMETER_SCHEMA
+        )));
+    }
+    Ok(source)
 }
 
 /// D of the sensor: the navigation point's D plus the lever arm's vertical acceleration

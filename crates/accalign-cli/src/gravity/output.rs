@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::crossover::Network;
 use super::filter::Filter;
 use super::profile::NoiseModel;
-use super::series::Measurement;
+use super::series::Source;
 use super::ties::Drift;
 use super::{Gravity, LagSource, interior_stats};
 use crate::error::{Error, Result};
@@ -135,10 +135,10 @@ pub struct Summary<'a> {
     pub warnings: &'a [String],
 }
 
-fn measurement_name(m: &Measurement) -> String {
+fn measurement_name(m: &Source) -> String {
     match m {
-        Measurement::Imu => "imu".to_owned(),
-        Measurement::Gravimeter { topic, units } => {
+        Source::Imu => "imu".to_owned(),
+        Source::Gravimeter { topic, units, .. } => {
             format!("{topic} ({})", accalign_core::names::Named::name(*units))
         }
     }

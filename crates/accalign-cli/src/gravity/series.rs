@@ -53,13 +53,81 @@ pub struct Readings {
     pub value_mps2: Vec<f64>,
 }
 
-/// Which channel is the measurement.
+/// The gravimeter channel of the log: `requested` (which must exist and have a gravimeter
+/// schema), else the one channel with such a schema; none: the IMU's vertical. Errors (3): a
+/// requested topic that is missing or of another schema, several candidates.
+pub fn choose(info: &LogInfo, requested: Option<&str>, units: GravimeterUnits) -> Result<Source> {
+    let is_gravimeter = |c: &ChannelInfo| {
+        (c.schema_name == FLOAT64_SCHEMA && c.message_encoding == "cdr")
+            || (c.schema_name == GRAVIMETER_SCHEMA && c.message_encoding == "json")
+    };
+    let chosen: Option<&ChannelInfo> = match requested {
+        Some(topic) => {
+            let c = info
+                .channels
+                .values()
+                .find(|c| c.topic == topic)
+                .ok_or_else(|| {
+                    Error::channel(format!(
+                        "{}: --gravimeter-topic {topic}: no such channel",
+                        info.path.display()
+                    ))
+                })?;
+            if !is_gravimeter(c) {
+                return Err(Error::channel(format!(
+                    "{}: --gravimeter-topic {topic} has schema `{}` ({}): a gravimeter channel is {FLOAT64_SCHEMA} (cdr) or {GRAVIMETER_SCHEMA} (json)",
+                    info.path.display(),
+                    c.schema_name,
+                    c.message_encoding
+                )));
+            }
+            Some(c)
+        }
+        None => {
+            let found: Vec<&ChannelInfo> = info
+                .channels
+                .values()
+                .filter(|c| is_gravimeter(c))
+                .collect();
+            match found.as_slice() {
+                [] => None,
+                [one] => Some(*one),
+                many => {
+                    return Err(Error::channel(format!(
+                        "{}: {} channels could be the gravimeter ({}): name one with --gravimeter-topic",
+                        info.path.display(),
+                        many.len(),
+                        many.iter()
+                            .map(|c| c.topic.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )));
+                }
+            }
+        }
+    };
+    Ok(match chosen {
+        None => Source::Imu,
+        Some(c) => Source::Gravimeter {
+            channel_id: c.id,
+            json: c.message_encoding == "json",
+            topic: c.topic.clone(),
+            units,
+        },
+    })
+}
+
+/// Where the measurement comes from.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Measurement {
+pub enum Source {
     /// The IMU's vertical channel through the log's attitude.
     Imu,
     /// A scalar gravimeter channel.
     Gravimeter {
+        /// Its MCAP channel id.
+        channel_id: u16,
+        /// JSON (`accalign.Gravimeter`), else CDR (`std_msgs/msg/Float64`).
+        json: bool,
         /// Its topic.
         topic: String,
         /// Units of its values.
@@ -78,30 +146,24 @@ pub struct GravitySink {
     pub nav_velocity: Vec<(f64, [f64; 3])>,
     /// Messages of the gravimeter channel that did not decode or were not finite.
     pub rejected_readings: u64,
-    requested: Option<String>,
-    units: GravimeterUnits,
+    /// The measurement.
+    pub source: Source,
     lever_arm_m: [f64; 3],
-    channel: Option<(u16, bool)>,
     t0_ns: Option<u64>,
-    /// The measurement in use, known after [`Sink::begin`].
-    pub measurement: Measurement,
 }
 
 impl GravitySink {
-    /// A sink for the gravimeter on `topic` (or auto-detected), its values in `units`; the
-    /// sensor `lever_arm_m` from the navigation point in the IMU message axes (m).
-    pub fn new(topic: Option<String>, units: GravimeterUnits, lever_arm_m: [f64; 3]) -> Self {
+    /// A sink for the measurement `source`, the sensor `lever_arm_m` from the navigation
+    /// point in the IMU message axes (m).
+    pub fn new(source: Source, lever_arm_m: [f64; 3]) -> Self {
         Self {
             imu: ImuSeries::default(),
             gravimeter: Readings::default(),
             nav_velocity: Vec::new(),
             rejected_readings: 0,
-            requested: topic,
-            units,
+            source,
             lever_arm_m,
-            channel: None,
             t0_ns: None,
-            measurement: Measurement::Imu,
         }
     }
 
@@ -115,67 +177,7 @@ impl GravitySink {
         self.t0_ns.unwrap_or(0)
     }
 
-    fn choose(&mut self, info: &LogInfo) -> Result<()> {
-        let is_gravimeter = |c: &ChannelInfo| {
-            (c.schema_name == FLOAT64_SCHEMA && c.message_encoding == "cdr")
-                || (c.schema_name == GRAVIMETER_SCHEMA && c.message_encoding == "json")
-        };
-        let chosen: Option<&ChannelInfo> = match &self.requested {
-            Some(topic) => {
-                let c = info
-                    .channels
-                    .values()
-                    .find(|c| &c.topic == topic)
-                    .ok_or_else(|| {
-                        Error::channel(format!(
-                            "{}: --gravimeter-topic {topic}: no such channel",
-                            info.path.display()
-                        ))
-                    })?;
-                if !is_gravimeter(c) {
-                    return Err(Error::channel(format!(
-                        "{}: --gravimeter-topic {topic} has schema `{}` ({}): a gravimeter channel is {FLOAT64_SCHEMA} (cdr) or {GRAVIMETER_SCHEMA} (json)",
-                        info.path.display(),
-                        c.schema_name,
-                        c.message_encoding
-                    )));
-                }
-                Some(c)
-            }
-            None => {
-                let found: Vec<&ChannelInfo> = info
-                    .channels
-                    .values()
-                    .filter(|c| is_gravimeter(c))
-                    .collect();
-                match found.as_slice() {
-                    [] => None,
-                    [one] => Some(*one),
-                    many => {
-                        return Err(Error::channel(format!(
-                            "{}: {} channels could be the gravimeter ({}): name one with --gravimeter-topic",
-                            info.path.display(),
-                            many.len(),
-                            many.iter()
-                                .map(|c| c.topic.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        )));
-                    }
-                }
-            }
-        };
-        if let Some(c) = chosen {
-            self.channel = Some((c.id, c.message_encoding == "json"));
-            self.measurement = Measurement::Gravimeter {
-                topic: c.topic.clone(),
-                units: self.units,
-            };
-        }
-        Ok(())
-    }
-
-    fn reading(&mut self, msg: &LogMessage, json: bool) {
+    fn reading(&mut self, msg: &LogMessage, json: bool, units: GravimeterUnits) {
         let decoded = if json {
             JsonGravimeter::decode(&msg.data).ok().map(|g| {
                 (
@@ -194,7 +196,7 @@ impl GravitySink {
             Some((t_ns, v)) if v.is_finite() => {
                 let t = self.seconds(t_ns);
                 self.gravimeter.t_s.push(t);
-                self.gravimeter.value_mps2.push(v * self.units.to_mps2());
+                self.gravimeter.value_mps2.push(v * units.to_mps2());
             }
             _ => self.rejected_readings += 1,
         }
@@ -204,14 +206,19 @@ impl GravitySink {
 impl Sink for GravitySink {
     fn begin(&mut self, info: &LogInfo) -> Result<()> {
         self.t0_ns = info.start_ns;
-        self.choose(info)
+        Ok(())
     }
 
     fn copy(&mut self, msg: &LogMessage) -> Result<()> {
-        if let Some((id, json)) = self.channel
-            && msg.channel_id == id
+        if let Source::Gravimeter {
+            channel_id,
+            json,
+            units,
+            ..
+        } = self.source
+            && msg.channel_id == channel_id
         {
-            self.reading(msg, json);
+            self.reading(msg, json, units);
         }
         Ok(())
     }
