@@ -62,6 +62,7 @@ fn true_ties(truth: &Value) -> Vec<TieSpec> {
         .unwrap()
         .iter()
         .map(|r| TieSpec {
+            log: None,
             start_s: r["start_s"].as_f64().unwrap() + 5.0,
             end_s: r["end_s"].as_f64().unwrap() - 5.0,
             gravity_mgal: r["gravity_mgal"].as_f64(),
@@ -115,7 +116,11 @@ fn check_recovery(filter: Filter, min_epochs: usize) -> Gravity {
     let e = errors(&g, field);
     let max = e.iter().fold(0.0f64, |m, (x, _)| m.max(x.abs()));
     assert!(e.len() > min_epochs, "{} interior epochs", e.len());
-    eprintln!("{filter}: {} interior epochs, RMS error {:.3} mGal, max {max:.3} mGal", e.len(), rms(&e));
+    eprintln!(
+        "{filter}: {} interior epochs, RMS error {:.3} mGal, max {max:.3} mGal",
+        e.len(),
+        rms(&e)
+    );
     assert!(rms(&e) <= 0.5, "{filter}: RMS error {} mGal", rms(&e));
     assert!(max <= 2.0, "{filter}: max error {max} mGal");
     g
@@ -218,7 +223,9 @@ fn predicted_sigma_covers_two_thirds_of_the_errors_and_follows_noisier_gnss() {
     );
     // GNSS velocity noise ×10: the real error grows, the prediction with it.
     let (inside10, err10, sigma10) = coverage(0.1);
-    eprintln!("coverage {inside:.3} / {inside10:.3}, RMS error {err:.3} / {err10:.3} mGal, predicted {sigma:.3} / {sigma10:.3} mGal");
+    eprintln!(
+        "coverage {inside:.3} / {inside10:.3}, RMS error {err:.3} / {err10:.3} mGal, predicted {sigma:.3} / {sigma10:.3} mGal"
+    );
     assert!(
         (0.58..=0.78).contains(&inside10),
         "coverage {inside10}, RMS error {err10}, sigma {sigma10}"

@@ -92,7 +92,7 @@ fn join(py: Python<'_>, worker: std::thread::ScopedJoinHandle<'_, ()>) {
     }
 }
 
-fn invalid(arg: &str, e: String) -> PyErr {
+pub(crate) fn invalid(arg: &str, e: String) -> PyErr {
     CoreError(format!("{arg}: {e}")).into()
 }
 
@@ -109,11 +109,14 @@ fn positive(arg: &str, v: f64) -> PyResult<f64> {
     }
 }
 
-fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
+pub(crate) fn vec1<'py>(py: Python<'py>, v: Vec<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_vec(py, v)
 }
 
-fn rows<'py, const W: usize>(py: Python<'py>, v: Vec<[f64; W]>) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn rows<'py, const W: usize>(
+    py: Python<'py>,
+    v: Vec<[f64; W]>,
+) -> PyResult<Bound<'py, PyAny>> {
     let n = v.len();
     let a = Array2::from_shape_vec((n, W), v.into_flattened())
         .map_err(|e| CoreError(format!("internal: {e}")))?;

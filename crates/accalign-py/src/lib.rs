@@ -31,6 +31,7 @@ pub mod compensate;
 pub mod convert;
 pub mod error;
 pub mod functions;
+pub mod gravimetry;
 pub mod io;
 
 use pyo3::prelude::*;
@@ -51,6 +52,8 @@ mod _accalign {
         orientation_function, paper_to_ned, radii, sensitivities, sigma_triad, specific_force,
         theta, tilt, two_position, two_position_sigma, worst_case_sensitivities,
     };
+    #[pymodule_export]
+    use crate::gravimetry::gravity_profiles;
     #[pymodule_export]
     use crate::io::{campaign_plan, campaign_table, replay, simulate};
     use accalign_cli::replay::Platform;

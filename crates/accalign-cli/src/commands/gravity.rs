@@ -44,7 +44,8 @@ all of them are found, and where two lines cross their disturbances are compared
 crossover error, before and after a bias per line fitted over the network, on stdout and in \
 the -o CSV:
 
-    accalign gravity --crossovers line1.mcap line2.mcap tie1.mcap -o crossovers.csv";
+    accalign gravity --crossovers line1.mcap line2.mcap -o crossovers.csv \\
+        --tie line1=5,295,980512.3 --tie line2=10,280,980498.7";
 
 fn units_help(u: GravimeterUnits) -> &'static str {
     match u {
@@ -92,16 +93,17 @@ pub struct GravityArgs {
     /// Position of the sensor from the navigation point (GNSS antenna), IMU message axes (m).
     #[arg(long, value_name = "X,Y,Z", value_parser = super::replay::parse_lever_arm, allow_hyphen_values = true)]
     pub lever_arm: Option<[f64; 3]>,
-    /// A tie: START,END,GRAVITY_mGal (s from the log's first message; absolute gravity at the
-    /// sensor). Repeatable; two or more remove a linear drift.
-    #[arg(long, value_name = "START,END,GRAVITY")]
+    /// A tie: [LOG=]START,END,GRAVITY_mGal (s from the log's first message; absolute gravity
+    /// at the sensor; LOG the file name or stem of the log it belongs to, else every log).
+    /// Repeatable; two or more per log remove a linear drift.
+    #[arg(long, value_name = "[LOG=]START,END,GRAVITY")]
     pub tie: Vec<TieSpec>,
     /// Largest drift the ties may show (mGal/h); beyond it they disagree (exit 65).
-    #[arg(long, value_name = "MGAL_PER_H", default_value_t = DEFAULT_MAX_DRIFT_MGAL_PER_H)]
+    #[arg(long, value_name = "MGAL_PER_H", default_value_t = DEFAULT_MAX_DRIFT_MGAL_PER_H, value_parser = parse_positive)]
     pub max_drift: f64,
     /// Navigation velocity noise per epoch (m/s) for the predicted 1-sigma (default: estimated
     /// from the log's velocities).
-    #[arg(long, value_name = "MPS")]
+    #[arg(long, value_name = "MPS", value_parser = parse_positive)]
     pub nav_sigma: Option<f64>,
     /// Fixed position LAT,LON,HEIGHT for logs without a fix channel.
     #[arg(long, value_name = "LAT,LON,H", value_parser = parse_position, allow_hyphen_values = true)]
@@ -115,6 +117,13 @@ pub struct GravityArgs {
     /// Topics of the input roles.
     #[command(flatten)]
     pub input: InputArgs,
+}
+
+fn parse_positive(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("expected a positive number, got '{s}'")),
+    }
 }
 
 fn parse_rate(s: &str) -> std::result::Result<f64, String> {
@@ -199,7 +208,7 @@ pub fn run(ctx: &Context, args: &GravityArgs) -> Result<()> {
         output::write_json(&output::summary(&g), path, args.force)?;
     }
     if let Some(path) = &args.mcap {
-        output::write_mcap(&g, "", path, args.force)?;
+        output::write_mcap(&g, path, args.force)?;
     }
     write_stdout(&output::text(&g))
 }

@@ -22,6 +22,10 @@ pub mod profile;
 pub mod series;
 pub mod ties;
 
+use accalign_core::WGS84;
+use accalign_core::gravity::normal_gravity_any_height_mps2;
+use accalign_core::motion::radii_at_height_m;
+
 use crate::error::{Error, Result};
 use crate::input::{Input, InputOptions, Roles};
 use crate::replay::{ReplayOptions, replay};
@@ -41,7 +45,8 @@ pub const DEFAULT_MAX_LAG_S: f64 = 2.0;
 /// Everything `accalign gravity` needs for one log.
 #[derive(Clone, Debug)]
 pub struct GravityOptions {
-    /// The replay (input, position, mounting, …); the input channels are always read whole.
+    /// The replay (input, position, mounting, …); the input channels are always read whole
+    /// and the gyros are not used (the profile needs the compensation, not the estimate).
     pub replay: ReplayOptions,
     /// The gravimeter's topic; none: the one channel of a gravimeter schema, else the IMU.
     pub gravimeter_topic: Option<String>,
@@ -57,7 +62,8 @@ pub struct GravityOptions {
     pub max_lag_s: f64,
     /// Sensor position from the navigation point (GNSS antenna), IMU message axes (m).
     pub lever_arm_m: [f64; 3],
-    /// Ties given; none: the intervals at rest found in the log.
+    /// Ties given (those naming another log are skipped); none: the intervals at rest found in
+    /// the log.
     pub ties: Vec<TieSpec>,
     /// Largest drift accepted (mGal/h).
     pub max_drift_mgal_per_h: f64,
@@ -131,6 +137,8 @@ impl LagSource {
 pub struct Gravity {
     /// The log.
     pub input: String,
+    /// `frame_id` of the IMU messages (the profile's frame).
+    pub frame_id: String,
     /// Stamp of the log's first message (ns since the Unix epoch): the profile's time origin.
     pub t0_ns: u64,
     /// What was measured.
@@ -161,10 +169,12 @@ pub struct Gravity {
 pub fn run(opts: &GravityOptions) -> Result<Gravity> {
     let mut ro = opts.replay.clone();
     ro.copy_input = true;
+    // The profile uses the compensation, not the alignment estimate: no transfer alignment.
+    ro.gyros = false;
     let path = ro.input.display().to_string();
     let source = vertical_channel(opts)?;
     let mut sink = GravitySink::new(source, opts.lever_arm_m);
-    replay(&ro, &mut sink)?;
+    let summary = replay(&ro, &mut sink)?;
     let in_log = |e: String| Error::data(format!("{path}: {e}"));
     let mut warnings = Vec::new();
     let imu = &sink.imu;
@@ -201,15 +211,24 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         .map(|&t| value_at(mt, mv, t + shift))
         .collect();
     let noise = noise_model(opts, &sink, mt, mv);
+    if opts.nav_sigma_mps.is_some() && noise.derivative_of == "position" {
+        warnings.push("--nav-sigma sets the velocity noise, but the log has no velocity channel: the 1-sigma uses the fixes' noise, estimated from the log".to_owned());
+    }
     let speed: Vec<f64> = imu.v_ne_mps.iter().map(|v| v[0].hypot(v[1])).collect();
-    let specs = if opts.ties.is_empty() {
+    let given: Vec<TieSpec> = opts
+        .ties
+        .iter()
+        .filter(|t| t.applies_to(&ro.input))
+        .cloned()
+        .collect();
+    let specs = if given.is_empty() {
         let found = ties::find_rest(&imu.t_s, &speed);
         if found.is_empty() {
             warnings.push("no tie: no --tie given and no interval at rest found; the profile's level carries the measurement's unknown offset".to_owned());
         }
         found
     } else {
-        opts.ties.clone()
+        given
     };
     let drift = ties::fit(
         &specs,
@@ -219,6 +238,7 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
             gamma_mps2: &imu.gamma_mps2,
         },
         noise.measurement_sigma_mps2,
+        noise.measurement_interval_s,
         opts.max_drift_mgal_per_h,
     )
     .map_err(in_log)?;
@@ -235,6 +255,7 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         .zip(&imu.lever_up_m)
         .map(|(h, l)| h + l)
         .collect();
+    let gamma_sensor = sensor_gamma(imu);
     let samples = Samples {
         t_s: &imu.t_s,
         lat_rad: &imu.lat_rad,
@@ -244,11 +265,12 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         measurement_mps2: &measured,
         d_mps2: &d_sensor,
         eotvos_mps2: &imu.eotvos_mps2,
-        gamma_mps2: &imu.gamma_mps2,
+        gamma_mps2: &gamma_sensor,
     };
     let profile = profile::build(&samples, &drift, &opts.filter, opts.rate_hz, &noise);
     Ok(Gravity {
         input: path,
+        frame_id: summary.input.imu_frame_id.unwrap_or_default(),
         t0_ns: sink.t0_ns(),
         measurement: sink.source.clone(),
         filter: opts.filter,
@@ -306,6 +328,21 @@ fn sensor_d(imu: &ImuSeries) -> Vec<f64> {
         .collect()
 }
 
+/// γ at the sensor: the replay's γ at the navigation point moved by the lever arm's height,
+/// `γ(φ, h + l) − γ(φ, h)` of the closed form.
+fn sensor_gamma(imu: &ImuSeries) -> Vec<f64> {
+    (0..imu.t_s.len())
+        .map(|i| {
+            let (lat, h, l) = (imu.lat_rad[i], imu.h_m[i], imu.lever_up_m[i]);
+            if l == 0.0 {
+                return imu.gamma_mps2[i];
+            }
+            imu.gamma_mps2[i] + normal_gravity_any_height_mps2(&WGS84, lat, h + l)
+                - normal_gravity_any_height_mps2(&WGS84, lat, h)
+        })
+        .collect()
+}
+
 /// `x` at `at` by linear interpolation of `(t, x)`; NaN outside the span.
 fn value_at(t: &[f64], x: &[f64], at: f64) -> f64 {
     let (Some(&first), Some(&last)) = (t.first(), t.last()) else {
@@ -346,25 +383,42 @@ fn find_lag(
     }))
 }
 
-/// The white noises of the measurement and of the navigation velocity, from their own series
-/// (or `--nav-sigma`).
+/// The white noises of the measurement and of the navigation data the replay differentiates
+/// (its velocity channel, else its fixes), from their own series (or `--nav-sigma`).
 fn noise_model(opts: &GravityOptions, sink: &GravitySink, mt: &[f64], mv: &[f64]) -> NoiseModel {
-    let v = &sink.nav_velocity;
-    let vt: Vec<f64> = v.iter().map(|(t, _)| *t).collect();
-    let axis = |k: usize| {
-        let x: Vec<f64> = v.iter().map(|(_, v)| v[k]).collect();
-        noise::white_sigma(&x).unwrap_or(0.0)
+    let sigma3 = |series: &[(f64, [f64; 3])], scale: [f64; 3]| {
+        [0, 1, 2].map(|k| {
+            let x: Vec<f64> = series.iter().map(|(_, v)| v[k] * scale[k]).collect();
+            noise::white_sigma(&x).unwrap_or(0.0)
+        })
     };
-    let (velocity_sigma_mps, velocity_source) = match opts.nav_sigma_mps {
+    let times = |series: &[(f64, [f64; 3])]| {
+        let t: Vec<f64> = series.iter().map(|(t, _)| *t).collect();
+        noise::median_interval_s(&t).unwrap_or(0.0)
+    };
+    let (v, p) = (&sink.nav_velocity, &sink.nav_position);
+    let from_velocity = !v.is_empty();
+    // Positions in metres north, east and down through the radii at the first fix.
+    let metres = p.first().map_or([0.0; 3], |(_, [lat, _, h])| {
+        let (m, n) = radii_at_height_m(&WGS84, *lat, *h);
+        [m, n * lat.cos(), -1.0]
+    });
+    let (velocity_sigma_mps, navigation_source) = match opts.nav_sigma_mps {
         Some(s) => ([s; 3], "given"),
-        None => ([axis(0), axis(1), axis(2)], "estimated"),
+        None => (sigma3(v, [1.0; 3]), "estimated"),
     };
     NoiseModel {
         measurement_sigma_mps2: noise::white_sigma(mv).unwrap_or(0.0),
         measurement_interval_s: noise::median_interval_s(mt).unwrap_or(0.0),
+        derivative_of: if from_velocity {
+            "velocity"
+        } else {
+            "position"
+        },
         velocity_sigma_mps,
-        velocity_interval_s: noise::median_interval_s(&vt).unwrap_or(0.0),
-        velocity_source,
+        position_sigma_m: sigma3(p, metres),
+        navigation_interval_s: if from_velocity { times(v) } else { times(p) },
+        navigation_source,
     }
 }
 

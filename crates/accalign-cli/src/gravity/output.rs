@@ -123,7 +123,7 @@ pub struct Summary<'a> {
     pub noise: &'a NoiseModel,
     /// Lever arm (m, IMU message axes).
     pub lever_arm_m: [f64; 3],
-    /// Epochs written, and those away from the edges.
+    /// Epochs written.
     pub epochs: usize,
     /// Epochs away from the edges.
     pub interior_epochs: usize,
@@ -209,15 +209,20 @@ fn header_lines(g: &Gravity) -> Vec<String> {
         ));
     }
     let n = &g.noise;
+    let (what, unit, s) = if n.derivative_of == "velocity" {
+        ("velocity", "m/s", n.velocity_sigma_mps)
+    } else {
+        ("position", "m", n.position_sigma_m)
+    };
     lines.push(format!(
-        "noise: measurement {:.4} mGal per {:.3} s reading; navigation velocity N {:.4} E {:.4} D {:.4} m/s per {:.3} s epoch ({})",
+        "noise: measurement {:.4} mGal per {:.3} s reading; navigation {what} N {:.4} E {:.4} D {:.4} {unit} per {:.3} s epoch ({})",
         n.measurement_sigma_mps2 * MPS2_TO_MGAL,
         n.measurement_interval_s,
-        n.velocity_sigma_mps[0],
-        n.velocity_sigma_mps[1],
-        n.velocity_sigma_mps[2],
-        n.velocity_interval_s,
-        n.velocity_source
+        s[0],
+        s[1],
+        s[2],
+        n.navigation_interval_s,
+        n.navigation_source
     ));
     lines.push("disturbance_mgal = f_up_mgal - d_mgal - normal_gravity_mgal, every term filtered; time_s from the log's first message; edge = 1 within the filter's reach of an end or a gap".to_owned());
     lines
@@ -284,7 +289,7 @@ pub fn write_json<T: Serialize>(value: &T, path: &Path, force: bool) -> Result<(
 }
 
 /// Writes the profile as `/accalign/gravity` messages to the MCAP `path` atomically.
-pub fn write_mcap(g: &Gravity, frame_id: &str, path: &Path, force: bool) -> Result<()> {
+pub fn write_mcap(g: &Gravity, path: &Path, force: bool) -> Result<()> {
     let out = AtomicOutput::create(path, force)?;
     let mut mcap = write_options(OutputCompression::Zstd)
         .create(out.writer()?)
@@ -298,7 +303,7 @@ pub fn write_mcap(g: &Gravity, frame_id: &str, path: &Path, force: bool) -> Resu
         let msg = GravityMsg {
             header: Header {
                 stamp: Time::from_ns(t_ns),
-                frame_id: frame_id.to_owned(),
+                frame_id: g.frame_id.clone(),
             },
             latitude_deg: p.lat_deg[i],
             longitude_deg: p.lon_deg[i],

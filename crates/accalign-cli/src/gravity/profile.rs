@@ -39,12 +39,19 @@ pub struct NoiseModel {
     pub measurement_sigma_mps2: f64,
     /// Its reading interval (s).
     pub measurement_interval_s: f64,
-    /// Navigation velocity noise per epoch, north, east, down (m/s).
+    /// What the replay differentiates for the motion: `"velocity"` (a velocity channel) or
+    /// `"position"` (the fixes).
+    pub derivative_of: &'static str,
+    /// Navigation velocity noise per epoch, north, east, down (m/s); 0 without a velocity
+    /// channel.
     pub velocity_sigma_mps: [f64; 3],
-    /// The navigation epochs' interval (s).
-    pub velocity_interval_s: f64,
-    /// `"estimated"` (third differences of the log's own series) or `"given"` (--nav-sigma).
-    pub velocity_source: &'static str,
+    /// Navigation position noise per epoch, north, east, down (m).
+    pub position_sigma_m: [f64; 3],
+    /// The interval of the epochs differentiated (s).
+    pub navigation_interval_s: f64,
+    /// `"estimated"` (third differences of the log's own series) or `"given"` (--nav-sigma,
+    /// velocity noise).
+    pub navigation_source: &'static str,
 }
 
 /// The profile's columns, one row per epoch.
@@ -200,15 +207,28 @@ fn eotvos_partials(lat: f64, h: f64, vn: f64, ve: f64) -> [f64; 2] {
 }
 
 /// The predicted variance of the filtered disturbance (m/s²)², without the ties' part:
-/// measurement noise `σ_m² Δt_m ∫w²`, vertical velocity noise through the derivative
-/// `σ_vD² Δt_v ∫w′²`, horizontal velocity noise through the Eötvös term
-/// `(∂E/∂v)² σ_v² Δt_v ∫w²`.
+/// measurement noise `σ_m² Δt_m ∫w²`; from a velocity channel, vertical velocity noise
+/// through the derivative `σ_vD² Δt ∫w′²` and horizontal velocity noise through the Eötvös
+/// term `(∂E/∂v)² σ_v² Δt ∫w²`; from fixes, height noise through the second derivative
+/// `σ_hD² Δt ∫w″²` and horizontal position noise through the first, `(∂E/∂v)² σ_p² Δt ∫w′²`.
 fn variance(noise: &NoiseModel, k: &NoiseIntegrals, de: [f64; 2]) -> f64 {
-    let [sn, se, sd] = noise.velocity_sigma_mps;
-    let dtv = noise.velocity_interval_s;
-    noise.measurement_sigma_mps2.powi(2) * noise.measurement_interval_s * k.w2_per_s
-        + sd * sd * dtv * k.dw2_per_s3
-        + ((de[0] * sn).powi(2) + (de[1] * se).powi(2)) * dtv * k.w2_per_s
+    let dt = noise.navigation_interval_s;
+    let measurement =
+        noise.measurement_sigma_mps2.powi(2) * noise.measurement_interval_s * k.w2_per_s;
+    let (vertical, horizontal) = if noise.derivative_of == "velocity" {
+        let [sn, se, sd] = noise.velocity_sigma_mps;
+        (
+            sd * sd * k.dw2_per_s3,
+            ((de[0] * sn).powi(2) + (de[1] * se).powi(2)) * k.w2_per_s,
+        )
+    } else {
+        let [sn, se, sd] = noise.position_sigma_m;
+        (
+            sd * sd * k.ddw2_per_s5,
+            ((de[0] * sn).powi(2) + (de[1] * se).powi(2)) * k.dw2_per_s3,
+        )
+    };
+    measurement + (vertical + horizontal) * dt
 }
 
 /// Builds the profile at `rate_hz` epochs with `filter`.

@@ -13,7 +13,7 @@ use crate::replay::nav::TimeNs;
 use crate::replay::records::{AlignmentRecord, in_sensor_axes};
 use crate::simulate::field::GravimeterUnits;
 
-/// Schema of a CDR gravimeter channel.
+/// Schema of a CDR gravimeter channel (also spelled `std_msgs/Float64`).
 pub const FLOAT64_SCHEMA: &str = "std_msgs/msg/Float64";
 /// Schema of a JSON gravimeter channel.
 pub const GRAVIMETER_SCHEMA: &str = "accalign.Gravimeter";
@@ -140,10 +140,12 @@ pub enum Source {
 pub struct GravitySink {
     /// Per-IMU-sample series.
     pub imu: ImuSeries,
-    /// The gravimeter's readings (empty for [`Measurement::Imu`]).
+    /// The gravimeter's readings (empty for [`Source::Imu`]).
     pub gravimeter: Readings,
     /// Navigation velocities as logged, NED (s from the first message, m/s).
     pub nav_velocity: Vec<(f64, [f64; 3])>,
+    /// Navigation positions as logged: latitude, longitude (rad), height (m).
+    pub nav_position: Vec<(f64, [f64; 3])>,
     /// Messages of the gravimeter channel that did not decode or were not finite.
     pub rejected_readings: u64,
     /// The measurement.
@@ -160,6 +162,7 @@ impl GravitySink {
             imu: ImuSeries::default(),
             gravimeter: Readings::default(),
             nav_velocity: Vec::new(),
+            nav_position: Vec::new(),
             rejected_readings: 0,
             source,
             lever_arm_m,
@@ -250,5 +253,10 @@ impl Sink for GravitySink {
     fn nav_velocity(&mut self, t_ns: TimeNs, v_ned_mps: &Vector<Ned>) {
         let t = self.seconds(t_ns);
         self.nav_velocity.push((t, v_ned_mps.to_array()));
+    }
+
+    fn nav_position(&mut self, t_ns: TimeNs, lat_rad: f64, lon_rad: f64, h_m: f64) {
+        let t = self.seconds(t_ns);
+        self.nav_position.push((t, [lat_rad, lon_rad, h_m]));
     }
 }

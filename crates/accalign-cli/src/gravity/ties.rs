@@ -26,9 +26,12 @@ pub const DEFAULT_MAX_DRIFT_MGAL_PER_H: f64 = 10.0;
 /// Largest residual of a tie against the drift line, with three or more ties (mGal).
 pub const MAX_TIE_RESIDUAL_MGAL: f64 = 1.0;
 
-/// A tie as given on the command line: `START,END,GRAVITY_mGal`.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A tie as given on the command line: `[LOG=]START,END,GRAVITY_mGal`, the log named by its
+/// file name or stem when several are profiled together.
+#[derive(Clone, Debug, PartialEq)]
 pub struct TieSpec {
+    /// The log it belongs to (file name or stem); none: every log.
+    pub log: Option<String>,
     /// Start (s from the log's first message).
     pub start_s: f64,
     /// End (s from the log's first message).
@@ -37,18 +40,33 @@ pub struct TieSpec {
     pub gravity_mgal: Option<f64>,
 }
 
+impl TieSpec {
+    /// Whether the tie belongs to the log at `path` (no log named: every log).
+    pub fn applies_to(&self, path: &std::path::Path) -> bool {
+        let named = |p: Option<&std::ffi::OsStr>| {
+            p.is_some_and(|n| Some(n.to_string_lossy().as_ref()) == self.log.as_deref())
+        };
+        self.log.is_none() || named(path.file_name()) || named(path.file_stem())
+    }
+}
+
 impl std::str::FromStr for TieSpec {
     type Err = String;
 
-    fn from_str(s: &str) -> Result<Self, String> {
+    fn from_str(text: &str) -> Result<Self, String> {
+        let (log, s) = match text.split_once('=') {
+            Some((log, rest)) => (Some(log.trim().to_owned()), rest),
+            None => (None, text),
+        };
         let v: Vec<f64> = s
             .split(',')
             .map(|p| p.trim().parse::<f64>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("`{s}` is not START,END,GRAVITY_mGal (three numbers)"))?;
+            .map_err(|_| format!("`{s}` is not [LOG=]START,END,GRAVITY_mGal (three numbers)"))?;
         match v.as_slice() {
             &[start_s, end_s, g] if start_s.is_finite() && end_s > start_s && g.is_finite() => {
                 Ok(Self {
+                    log,
                     start_s,
                     end_s,
                     gravity_mgal: Some(g),
@@ -77,7 +95,7 @@ pub struct Tie {
     pub source: &'static str,
     /// Mean measurement over the interval (mGal).
     pub reading_mgal: f64,
-    /// Readings averaged.
+    /// Samples averaged (on the IMU's grid).
     pub readings: usize,
     /// Offset `o_k` (mGal).
     pub offset_mgal: f64,
@@ -151,6 +169,7 @@ pub fn find_rest(t_s: &[f64], speed_mps: &[f64]) -> Vec<TieSpec> {
     let close = |from: f64, to: f64, out: &mut Vec<TieSpec>| {
         if to - from >= MIN_REST_S {
             out.push(TieSpec {
+                log: None,
                 start_s: from + REST_TRIM_S,
                 end_s: to - REST_TRIM_S,
                 gravity_mgal: None,
@@ -211,12 +230,15 @@ fn tie(spec: &TieSpec, data: &TieData<'_>) -> Result<Tie, String> {
 }
 
 /// Fits the drift line to `specs` on `data`; `sigma_mps2` is the measurement's white noise per
-/// sample. Errors (one line): a tie with too few samples, a drift beyond `max_drift`, a tie
-/// off the line by more than [`MAX_TIE_RESIDUAL_MGAL`].
+/// reading and `interval_s` its reading interval, so that a tie of duration T holds T / Δt
+/// independent readings whatever grid it is averaged on. Errors (one line): a tie with too few
+/// samples, a drift beyond `max_drift`, a tie off the line by more than
+/// [`MAX_TIE_RESIDUAL_MGAL`].
 pub fn fit(
     specs: &[TieSpec],
     data: &TieData<'_>,
     sigma_mps2: f64,
+    interval_s: f64,
     max_drift_mgal_per_h: f64,
 ) -> Result<Drift, String> {
     if specs.is_empty() {
@@ -227,7 +249,10 @@ pub fn fit(
         .map(|s| tie(s, data))
         .collect::<Result<Vec<_>, _>>()?;
     let sigma_mgal = sigma_mps2 * MPS2_TO_MGAL;
-    let w: Vec<f64> = ties.iter().map(|t| t.readings as f64).collect();
+    let w: Vec<f64> = ties
+        .iter()
+        .map(|t| ((t.end_s - t.start_s) / interval_s.max(1e-9)).max(1.0))
+        .collect();
     let mid = |t: &Tie| 0.5 * (t.start_s + t.end_s);
     let wsum: f64 = w.iter().sum();
     let reference = ties.iter().zip(&w).map(|(t, w)| w * mid(t)).sum::<f64>() / wsum;
@@ -310,7 +335,7 @@ mod tests {
         };
         let specs =
             ["100,400,980000", "3000,3500,980000"].map(|s| s.parse::<TieSpec>().expect("tie"));
-        let drift = fit(&specs, &d, 1e-5, 10.0).expect("fit");
+        let drift = fit(&specs, &d, 1e-5, 0.1, 10.0).expect("fit");
         assert!((drift.drift_mgal_per_h - 2.5).abs() < 1e-9, "{drift:?}");
         assert!(
             (drift.offset_mps2(2000.0) * MPS2_TO_MGAL - (150.0 + 2.5 * 2000.0 / 3600.0)).abs()
@@ -328,7 +353,7 @@ mod tests {
         };
         let specs =
             ["100,400,980000", "3000,3500,980000"].map(|s| s.parse::<TieSpec>().expect("tie"));
-        let e = fit(&specs, &d, 1e-5, 10.0).expect_err("refused");
+        let e = fit(&specs, &d, 1e-5, 0.1, 10.0).expect_err("refused");
         assert!(e.contains("drift by +40.00 mGal/h"), "{e}");
     }
 
@@ -352,8 +377,13 @@ mod tests {
 
     #[test]
     fn bad_specs_are_refused() {
-        for bad in ["1,2", "5,3,980000", "a,b,c", "1,2,3,4"] {
+        for bad in ["1,2", "5,3,980000", "a,b,c", "1,2,3,4", "x.mcap=1,2"] {
             assert!(bad.parse::<TieSpec>().is_err(), "{bad}");
         }
+        let t: TieSpec = "line2.mcap=10,200,980123.5".parse().expect("tie");
+        assert!(t.applies_to(std::path::Path::new("/d/line2.mcap")));
+        assert!(!t.applies_to(std::path::Path::new("/d/line1.mcap")));
+        let t: TieSpec = "line2=10,200,980123.5".parse().expect("tie");
+        assert!(t.applies_to(std::path::Path::new("line2.mcap")));
     }
 }

@@ -62,6 +62,10 @@ pub trait Sink {
     fn nav_velocity(&mut self, t_ns: TimeNs, v_ned_mps: &Vector<Ned>) {
         let _ = (t_ns, v_ned_mps);
     }
+    /// A navigation position as the track receives it: latitude, longitude (rad), height (m).
+    fn nav_position(&mut self, t_ns: TimeNs, lat_rad: f64, lon_rad: f64, h_m: f64) {
+        let _ = (t_ns, lat_rad, lon_rad, h_m);
+    }
 }
 
 /// A sink that drops every result: the engine's own cost, or a run for its summary only.
@@ -255,6 +259,7 @@ impl<'a> Engine<'a> {
             let g = p.position;
             self.track
                 .push_position(p.time.time_ns, g.lat_rad, g.lon_rad, g.h_m);
+            sink.nav_position(p.time.time_ns, g.lat_rad, g.lon_rad, g.h_m);
         }
         if let Some(Ok(a)) = d.attitude
             && self.in_order(2, a.time.time_ns)

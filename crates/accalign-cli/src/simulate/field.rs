@@ -1,8 +1,10 @@
 //! The simulated gravity disturbance and the scalar gravimeter that reads it (theory §15.6).
 //!
 //! A scenario's `[gravity_field]` is a sum of anomalies with closed-form values at any point
-//! and height, placed on the local plane of the scenario's start (north and east in km from
-//! it, through the meridian and prime-vertical radii at the start):
+//! and height, placed on a local plane (north and east in km from its origin, through the
+//! meridian and prime-vertical radii there). The origin is `origin_latitude_deg`,
+//! `origin_longitude_deg` when given — the logs of a campaign then share one field — else the
+//! scenario's start:
 //!
 //! - `[[gravity_field.gaussian]]`: `A exp(−ρ² / (2 s²))`, ρ the horizontal distance from its
 //!   centre; the same at every height (a field defined on the survey's flight level).
@@ -30,7 +32,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 
-use super::scenario::ScenarioError;
+use super::scenario::{Check, ScenarioError, finite, non_negative, positive};
 
 /// Newton's gravitational constant G (m³ kg⁻¹ s⁻²), CODATA 2018.
 pub const GRAVITATIONAL_CONSTANT: f64 = 6.674_30e-11;
@@ -40,38 +42,6 @@ pub const GRAVIMETER_STREAM: u64 = 3;
 
 /// Default topic of the simulated gravimeter.
 pub const GRAVIMETER_TOPIC: &str = "/gravimeter";
-
-type Check<T> = Result<T, ScenarioError>;
-
-fn finite(key: &str, v: f64) -> Check<f64> {
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err(ScenarioError(format!(
-            "{key} = {v} is invalid: it must be finite"
-        )))
-    }
-}
-
-fn positive(key: &str, v: f64) -> Check<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(ScenarioError(format!(
-            "{key} = {v} is invalid: it must be finite and > 0"
-        )))
-    }
-}
-
-fn non_negative(key: &str, v: f64) -> Check<f64> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(v)
-    } else {
-        Err(ScenarioError(format!(
-            "{key} = {v} is invalid: it must be finite and >= 0"
-        )))
-    }
-}
 
 /// `[[gravity_field.gaussian]]` as written and as checked (km, mGal).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
@@ -107,6 +77,8 @@ pub struct Sphere {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FieldFile {
+    origin_latitude_deg: Option<f64>,
+    origin_longitude_deg: Option<f64>,
     #[serde(default)]
     gaussian: Vec<Gaussian>,
     #[serde(default)]
@@ -133,8 +105,23 @@ pub struct GravityField {
 }
 
 impl FieldFile {
-    /// Checks every anomaly; the plane's origin is the start `(lat, lon, h)`.
+    /// Checks every anomaly; the plane's origin is `origin_latitude_deg`,
+    /// `origin_longitude_deg` when given (so that the logs of a campaign share one field), else
+    /// the start `(lat, lon)`; its radii are taken at the start's height `h`.
     pub fn check(self, lat_rad: f64, lon_rad: f64, h_m: f64) -> Check<GravityField> {
+        let lat_rad = match self.origin_latitude_deg {
+            Some(v) if v.is_finite() && v.abs() <= 89.0 => v.to_radians(),
+            Some(v) => {
+                return Err(ScenarioError(format!(
+                    "gravity_field.origin_latitude_deg = {v} is invalid: it must be within ±89°"
+                )));
+            }
+            None => lat_rad,
+        };
+        let lon_rad = match self.origin_longitude_deg {
+            Some(v) => finite("gravity_field.origin_longitude_deg", v)?.to_radians(),
+            None => lon_rad,
+        };
         for (i, g) in self.gaussian.iter().enumerate() {
             let key = |k: &str| format!("gravity_field.gaussian[{i}].{k}");
             finite(&key("north_km"), g.north_km)?;
@@ -417,6 +404,28 @@ mod tests {
         let lon = 8f64.to_radians() + 5000.0 / (nn * lat.cos());
         let got = f.disturbance_mps2(lat, lon, 0.0) * MPS2_TO_MGAL;
         assert!((got + 20.0 * (-0.5f64).exp()).abs() < 1e-12, "{got}");
+    }
+
+    #[test]
+    fn a_given_origin_is_shared_by_every_start() {
+        let text = "origin_latitude_deg = 46.8\norigin_longitude_deg = 8.2\n[[gaussian]]\nnorth_km = 1\neast_km = 2\namplitude_mgal = 10\nsigma_km = 5\n";
+        let a: FieldFile = toml::from_str(text).expect("toml");
+        let b = a.clone();
+        let fa = a
+            .check(46.8f64.to_radians(), 8.2f64.to_radians(), 500.0)
+            .expect("a");
+        let fb = b
+            .check(46.5f64.to_radians(), 8.6f64.to_radians(), 500.0)
+            .expect("b");
+        let (lat, lon) = (46.9f64.to_radians(), 8.4f64.to_radians());
+        assert_eq!(
+            fa.disturbance_mps2(lat, lon, 1500.0),
+            fb.disturbance_mps2(lat, lon, 1500.0)
+        );
+        assert_eq!(
+            fb.plane_m(46.8f64.to_radians(), 8.2f64.to_radians()),
+            (0.0, 0.0)
+        );
     }
 
     #[test]

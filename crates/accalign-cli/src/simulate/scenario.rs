@@ -65,7 +65,7 @@ impl ScenarioError {
     }
 }
 
-type Check<T> = Result<T, ScenarioError>;
+pub(super) type Check<T> = Result<T, ScenarioError>;
 
 // ---------------------------------------------------------------------------------------------
 // The file as written (units in the key names)
@@ -576,7 +576,7 @@ fn toml_error(text: &str, e: &toml::de::Error) -> ScenarioError {
 // Checks
 // ---------------------------------------------------------------------------------------------
 
-fn finite(key: &str, v: f64) -> Check<f64> {
+pub(super) fn finite(key: &str, v: f64) -> Check<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -584,7 +584,7 @@ fn finite(key: &str, v: f64) -> Check<f64> {
     }
 }
 
-fn positive(key: &str, v: f64) -> Check<f64> {
+pub(super) fn positive(key: &str, v: f64) -> Check<f64> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
@@ -592,7 +592,7 @@ fn positive(key: &str, v: f64) -> Check<f64> {
     }
 }
 
-fn non_negative(key: &str, v: f64) -> Check<f64> {
+pub(super) fn non_negative(key: &str, v: f64) -> Check<f64> {
     if v.is_finite() && v >= 0.0 {
         Ok(v)
     } else {

@@ -85,6 +85,7 @@ from ._vertical import (
 
 from ._io import LOG_FORMATS, PLATFORMS, ChannelError, replay, simulate
 from ._campaign import replay_many
+from ._gravimetry import gravity, gravity_crossovers
 
 
 __all__ = [
@@ -146,5 +147,7 @@ __all__ = [
     "ChannelError",
     "replay",
     "replay_many",
+    "gravity",
+    "gravity_crossovers",
     "simulate",
 ]

@@ -277,6 +277,28 @@ def replay(
     campaign record as JSON); the log's failure is inside the record, not raised (except
     Ctrl-C)."""
 
+def gravity_profiles(
+    paths: List[_Path],
+    crossovers: bool = False,
+    filter: str = "gaussian:60s",
+    rate_hz: float = 1.0,
+    lag_s: Optional[float] = None,
+    max_lag_s: float = 2.0,
+    gravimeter_topic: Optional[str] = None,
+    gravimeter_units: str = "mgal",
+    lever_arm_m: Optional[Tuple[float, float, float]] = None,
+    ties: Optional[List[Tuple[Optional[str], float, float, float]]] = None,
+    max_drift_mgal_per_h: float = 10.0,
+    nav_sigma_mps: Optional[float] = None,
+    position: Optional[Tuple[float, float, float]] = None,
+    imu_topic: Optional[str] = None,
+    fix_topic: Optional[str] = None,
+    velocity_topic: Optional[str] = None,
+    attitude_topic: Optional[str] = None,
+) -> Tuple[List[Tuple[Dict[str, Any], str]], Optional[str]]:
+    """The gravity profile of each log (arrays, summary JSON) and, with ``crossovers``, the
+    network of their lines as JSON (``accalign-cli`` ``gravity``, theory §15)."""
+
 def campaign_plan(
     paths: List[_Path], output_dir: Optional[_Path] = None
 ) -> List[Tuple[str, str, Optional[str]]]:

@@ -30,6 +30,13 @@ key                                   shape             content
 
 The scalar keys are also those of :meth:`accalign.Compensator.compensate`, so a result can be
 assembled from a compensation run with :func:`replay_result_from_compensated`.
+
+:func:`plot_gravity` draws a **gravity profile** — the dict :func:`accalign.gravity` returns —
+along the track's distance: the disturbance with its predicted 1-sigma band (epochs near the
+ends, where the filter is cut, left out), the corrections that made it (ḧ, Eötvös, and the
+measured f_up − γ) and the height. :func:`plot_crossovers` draws the lines of a campaign (the
+dict of :func:`accalign.gravity_crossovers`) coloured by disturbance, with each crossing's
+difference after the line adjustment.
 """
 
 from __future__ import annotations
@@ -41,7 +48,7 @@ import numpy as np
 
 from ._accalign import MGAL_MPS2 as MGAL
 
-__all__ = ["plot_replay", "replay_result_from_compensated"]
+__all__ = ["plot_replay", "replay_result_from_compensated", "plot_gravity", "plot_crossovers"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -223,6 +230,124 @@ def plot_replay(
             )
 
     axes[-1].set_xlabel("t − t₀ (s)")
+    out = os.fspath(path)
+    fig.savefig(out, format="png")
+    return out
+
+
+def _profile_series(profile: Mapping[str, Any], keys: Any) -> Dict[str, np.ndarray]:
+    for key in keys:
+        if key not in profile:
+            raise KeyError(f"gravity profile has no {key!r} (see accalign.gravity)")
+    n = np.asarray(profile[keys[0]]).shape[0]
+    return {k: _series(k, profile[k], n) for k in keys}
+
+
+def plot_gravity(
+    profile: Mapping[str, Any],
+    path: PathLike,
+    *,
+    title: Optional[str] = None,
+    dpi: int = 110,
+) -> str:
+    """Draws the gravity ``profile`` of :func:`accalign.gravity` into the PNG file ``path``
+    (returned): the disturbance ± 1σ, the corrections and the height, against distance (km).
+
+    Raises ``KeyError`` for a missing key, ``ValueError`` for a wrong shape, ``ImportError``
+    without matplotlib.
+    """
+    Figure, FigureCanvasAgg = _require_matplotlib()
+    keys = (
+        "distance_km", "disturbance_mgal", "sigma_mgal", "hddot_mgal", "eotvos_mgal",
+        "f_up_mgal", "normal_gravity_mgal", "height_m",
+    )
+    p = _profile_series(profile, keys)
+    edge = np.asarray(profile.get("edge", np.zeros(p["distance_km"].shape, dtype=bool)), dtype=bool)
+    x = p["distance_km"]
+    inside = np.where(edge, np.nan, 1.0)
+    fig = Figure(figsize=(9.0, 8.0), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 1, sharex=True, height_ratios=[2.0, 1.4, 0.8])
+    if title:
+        fig.suptitle(title)
+
+    ax = axes[0]
+    dg, sg = p["disturbance_mgal"], p["sigma_mgal"]
+    ax.fill_between(x, (dg - sg) * inside, (dg + sg) * inside, color="C0", alpha=0.3, linewidth=0, label="± 1σ predicted")
+    ax.plot(x, dg * inside, color="C0", linewidth=1.2, label="δg = f_up − D − γ")
+    ax.set_ylabel("disturbance (mGal)")
+    ax.set_title("free-air disturbance (epochs within the filter's reach of an end not drawn)", fontsize="small")
+    ax.legend(loc="best", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+    ax = axes[1]
+    ax.plot(x, p["hddot_mgal"], linewidth=1.0, label="ḧ")
+    ax.plot(x, p["eotvos_mgal"], linewidth=1.0, label="Eötvös E")
+    ax.plot(x, p["f_up_mgal"] - p["normal_gravity_mgal"], linewidth=1.0, label="f_up − γ")
+    ax.set_ylabel("filtered terms (mGal)")
+    ax.set_title("corrections: δg = (f_up − γ) − ḧ + E", fontsize="small")
+    ax.legend(loc="best", fontsize="small")
+    ax.grid(True, alpha=0.3)
+
+    ax = axes[2]
+    ax.plot(x, p["height_m"], color="C2", linewidth=1.0)
+    ax.set_ylabel("height (m)")
+    ax.grid(True, alpha=0.3)
+    axes[-1].set_xlabel("distance along the track (km)")
+    out = os.fspath(path)
+    fig.savefig(out, format="png")
+    return out
+
+
+def plot_crossovers(
+    network: Mapping[str, Any],
+    path: PathLike,
+    *,
+    title: Optional[str] = None,
+    dpi: int = 110,
+) -> str:
+    """Draws the lines of a campaign (:func:`accalign.gravity_crossovers`) on a map,
+    coloured by disturbance, and its crossings labelled with their adjusted difference (mGal),
+    into the PNG file ``path`` (returned)."""
+    Figure, FigureCanvasAgg = _require_matplotlib()
+    for key in ("profiles", "lines", "crossings"):
+        if key not in network:
+            raise KeyError(f"crossover network has no {key!r} (see accalign.gravity_crossovers)")
+    fig = Figure(figsize=(8.0, 7.0), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    profiles = network["profiles"]
+    values = [
+        np.asarray(p["disturbance_mgal"], dtype=np.float64)[~np.asarray(p["edge"], dtype=bool)]
+        for p in profiles
+    ]
+    finite = np.concatenate([v[np.isfinite(v)] for v in values]) if values else np.zeros(1)
+    lo, hi = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    scatter = None
+    by_stem = {}
+    for p in profiles:
+        stem = os.path.splitext(os.path.basename(str(p["summary"]["input"])))[0]
+        by_stem[stem] = p
+    for line in network["lines"]:
+        stem = line["name"].rsplit("#", 1)[0]
+        p = by_stem.get(stem, profiles[0])
+        sl = slice(line["first"], line["last"] + 1)
+        scatter = ax.scatter(
+            np.asarray(p["longitude_deg"])[sl], np.asarray(p["latitude_deg"])[sl],
+            c=np.asarray(p["disturbance_mgal"])[sl], s=4, cmap="viridis", vmin=lo, vmax=hi,
+        )
+    for c in network["crossings"]:
+        lat, lon = c["position_deg"]
+        ax.plot(lon, lat, "k+", markersize=8)
+        ax.annotate(f"{c['adjusted_mgal']:+.2f}", (lon, lat), textcoords="offset points", xytext=(4, 4), fontsize="x-small")
+    if scatter is not None:
+        fig.colorbar(scatter, ax=ax, label="disturbance (mGal)")
+    rms = network.get("rms_mgal", float("nan"))
+    rms_adj = network.get("rms_adjusted_mgal", float("nan"))
+    ax.set_title(title or f"crossovers: RMS {rms:.2f} mGal, after line biases {rms_adj:.2f} mGal", fontsize="small")
+    ax.set_xlabel("longitude (deg)")
+    ax.set_ylabel("latitude (deg)")
+    ax.grid(True, alpha=0.3)
     out = os.fspath(path)
     fig.savefig(out, format="png")
     return out
