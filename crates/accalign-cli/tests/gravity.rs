@@ -164,7 +164,7 @@ fn survey_crossovers_after_adjustment_are_within_one_mgal() {
     let s = survey();
     let g = gravity::run(&options(&s.log, &s.truth, Filter::default())).unwrap();
     let lines = crossover::lines(&g.profile, 0, "survey");
-    let net = crossover::network(&[g.profile], lines);
+    let net = crossover::network(&[&g.profile], lines);
     // Six lines crossed by two tie lines.
     assert_eq!(net.crossings.len(), 12, "{net:#?}");
     assert!(net.rms_adjusted_mgal <= 1.0, "{}", net.rms_adjusted_mgal);
@@ -340,7 +340,21 @@ fn bad_inputs_get_one_line_and_their_exit_code() {
         err.contains("the ties disagree") && err.lines().count() == 1,
         "{err}"
     );
-    // Lines that do not cross: the sample line's legs.
+    // A tie for a log that is not in the run.
+    let a = gravity_cmd(&s.log)
+        .args(o)
+        .arg(format!(
+            "--tie=other.mcap={},{},{}",
+            ties[0].start_s, ties[0].end_s, 980000.0
+        ))
+        .assert()
+        .code(2);
+    let err = String::from_utf8_lossy(&a.get_output().stderr).into_owned();
+    assert!(
+        err.contains("no log of this run is named other.mcap"),
+        "{err}"
+    );
+    // A 15-minute line does not cross itself.
     let straight = fly(&short_line(7, 0.01), "one_line");
     let a = accalign()
         .args(["gravity", "--crossovers"])

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use accalign_cli::gravity::filter::Filter;
 use accalign_cli::gravity::profile::Columns;
 use accalign_cli::gravity::ties::TieSpec;
-use accalign_cli::gravity::{self, GravityOptions, crossover, output};
+use accalign_cli::gravity::{self, GravityOptions, output};
 use accalign_cli::input::RoleOverrides;
 use accalign_cli::replay::{ReplayOptions, fixed_position};
 use numpy::PyArray1;
@@ -155,33 +155,36 @@ pub fn gravity_profiles<'py>(
         }
     };
     let jobs: Vec<GravityOptions> = paths.into_iter().map(options).collect();
-    let (profiles, summaries, network) = run_interruptible(py, move || {
-        let (mut profiles, mut summaries, mut lines) = (Vec::new(), Vec::new(), Vec::new());
-        for (i, opts) in jobs.iter().enumerate() {
-            let g = gravity::run(opts)?;
-            let summary = serde_json::to_string(&output::summary(&g))
-                .map_err(|e| accalign_cli::Error::internal(format!("summary JSON: {e}")))?;
-            if crossovers {
-                let stem = opts
-                    .replay
-                    .input
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default();
-                lines.extend(crossover::lines(&g.profile, i, &stem));
-            }
-            profiles.push(g.profile);
-            summaries.push(summary);
-        }
-        let network = crossovers
-            .then(|| serde_json::to_string(&crossover::network(&profiles, lines)))
-            .transpose()
-            .map_err(|e| accalign_cli::Error::internal(format!("network JSON: {e}")))?;
-        Ok((profiles, summaries, network))
+    let ties_all = ties.clone();
+    let (profiles, network) = run_interruptible(py, move || {
+        let (profiles, network) = if crossovers {
+            let (profiles, net) = gravity::crossovers(&jobs)?;
+            let json = serde_json::to_string(&net)
+                .map_err(|e| accalign_cli::Error::internal(format!("network JSON: {e}")))?;
+            (profiles, Some(json))
+        } else {
+            let paths: Vec<&std::path::Path> =
+                jobs.iter().map(|j| j.replay.input.as_path()).collect();
+            gravity::check_tie_logs(&ties_all, &paths)?;
+            (
+                jobs.iter()
+                    .map(gravity::run)
+                    .collect::<accalign_cli::Result<Vec<_>>>()?,
+                None,
+            )
+        };
+        let profiles = profiles
+            .into_iter()
+            .map(|g| {
+                let summary = serde_json::to_string(&output::summary(&g))
+                    .map_err(|e| accalign_cli::Error::internal(format!("summary JSON: {e}")))?;
+                Ok((g.profile, summary))
+            })
+            .collect::<accalign_cli::Result<Vec<_>>>()?;
+        Ok((profiles, network))
     })?;
     let out = profiles
         .into_iter()
-        .zip(summaries)
         .map(|(p, s)| Ok((profile_arrays(py, p)?, s)))
         .collect::<PyResult<Vec<_>>>()?;
     Ok((out, network))

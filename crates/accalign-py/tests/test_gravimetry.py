@@ -170,8 +170,10 @@ def test_crossing_lines_and_the_plots(east, tmp_path):
     log_e, truth_e = east
     # Northbound from 28 km south and 30 km east: it crosses the eastbound line at 1500 m.
     log_n, truth_n = fly(tmp_path, "north", line_scenario(6, 46.55, 8.6, 0.0))
-    net = accalign.gravity_crossovers([log_e], ties=true_ties(truth_e))
-    assert net["crossings"] == []
+    with pytest.raises(ValueError, match="do not cross"):
+        accalign.gravity_crossovers([log_e], ties=true_ties(truth_e))
+    with pytest.raises(ValueError, match="no log of this run is named nope"):
+        accalign.gravity_crossovers([log_e, log_n], ties={"nope": true_ties(truth_n)})
     ties = {log_e: true_ties(truth_e), "north": true_ties(truth_n)}
     net_e = accalign.gravity_crossovers([log_e, log_n], ties=ties)
     p_n = net_e["profiles"][1]

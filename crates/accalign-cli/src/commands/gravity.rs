@@ -9,9 +9,7 @@ use crate::cli::{InputArgs, named, parse_position};
 use crate::error::{Error, Result, write_stdout};
 use crate::gravity::filter::Filter;
 use crate::gravity::ties::{DEFAULT_MAX_DRIFT_MGAL_PER_H, TieSpec};
-use crate::gravity::{
-    self, DEFAULT_MAX_LAG_S, DEFAULT_RATE_HZ, Gravity, GravityOptions, crossover, output,
-};
+use crate::gravity::{self, DEFAULT_MAX_LAG_S, DEFAULT_RATE_HZ, Gravity, GravityOptions, output};
 use crate::msg::sample::GeoPosition;
 use crate::replay::ReplayOptions;
 use crate::simulate::field::GravimeterUnits;
@@ -34,7 +32,8 @@ intervals at rest are found and taken at normal gravity.
 
 The predicted 1-sigma of each epoch propagates the log's own white noises through the filter: \
 the measurement's (from its third differences), the navigation velocity's (the same, or \
---nav-sigma) through the vertical acceleration and the Eötvös term, and the ties'.
+--nav-sigma) through the vertical acceleration and the Eötvös term (for a log without a \
+velocity channel, the fixes' position noise through the same derivatives), and the ties'.
 
     accalign gravity survey.mcap -o survey.gravity.csv --filter gaussian:60s \\
         --tie 5,295,980512.3 --tie 4105,4395,980498.7
@@ -102,7 +101,7 @@ pub struct GravityArgs {
     #[arg(long, value_name = "MGAL_PER_H", default_value_t = DEFAULT_MAX_DRIFT_MGAL_PER_H, value_parser = parse_positive)]
     pub max_drift: f64,
     /// Navigation velocity noise per epoch (m/s) for the predicted 1-sigma (default: estimated
-    /// from the log's velocities).
+    /// from the log's velocities; a log without a velocity channel uses its fixes' noise).
     #[arg(long, value_name = "MPS", value_parser = parse_positive)]
     pub nav_sigma: Option<f64>,
     /// Fixed position LAT,LON,HEIGHT for logs without a fix channel.
@@ -197,6 +196,7 @@ pub fn run(ctx: &Context, args: &GravityArgs) -> Result<()> {
     if args.mcap.as_deref() == Some(log.as_path()) {
         return Err(Error::usage("--mcap must not be the input log"));
     }
+    gravity::check_tie_logs(&args.tie, &[log.as_path()])?;
     let g = gravity::run(&args.options(log, ctx))?;
     warn(&g);
     let csv = args
@@ -219,27 +219,11 @@ fn run_crossovers(ctx: &Context, args: &GravityArgs) -> Result<()> {
             "--mcap and --summary profile one log; with --crossovers each profile goes beside its log",
         ));
     }
-    let mut profiles = Vec::new();
-    let mut lines = Vec::new();
-    for (i, log) in args.logs.iter().enumerate() {
-        let g = gravity::run(&args.options(log, ctx))?;
-        warn(&g);
-        output::write_csv(&g, &default_profile_path(log), args.force)?;
-        let stem = log
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        lines.extend(crossover::lines(&g.profile, i, &stem));
-        profiles.push(g.profile);
-    }
-    let net = crossover::network(&profiles, lines);
-    if net.crossings.is_empty() {
-        return Err(Error::data(format!(
-            "the {} lines of {} log(s) do not cross (at heights within {} m): no crossover to compare",
-            net.lines.len(),
-            args.logs.len(),
-            crossover::MAX_CROSSING_HEIGHT_DIFFERENCE_M
-        )));
+    let jobs: Vec<GravityOptions> = args.logs.iter().map(|log| args.options(log, ctx)).collect();
+    let (profiles, net) = gravity::crossovers(&jobs)?;
+    for (g, log) in profiles.iter().zip(&args.logs) {
+        warn(g);
+        output::write_csv(g, &default_profile_path(log), args.force)?;
     }
     if let Some(path) = &args.output {
         output::write_crossovers(&net, path, args.force)?;

@@ -77,6 +77,26 @@ pub fn lines(c: &Columns, index: usize, log: &str) -> Vec<Line> {
     out
 }
 
+/// Names of the logs for their lines: the file stem, or the path where two logs share one.
+pub fn log_names(paths: &[&std::path::Path]) -> Vec<String> {
+    let stem = |p: &std::path::Path| {
+        p.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
+    paths
+        .iter()
+        .map(|p| {
+            let shared = paths.iter().filter(|q| stem(q) == stem(p)).count() > 1;
+            if shared {
+                p.display().to_string()
+            } else {
+                stem(p)
+            }
+        })
+        .collect()
+}
+
 fn angle_between(a: f64, b: f64) -> f64 {
     let d = (a - b).rem_euclid(2.0 * std::f64::consts::PI);
     d.min(2.0 * std::f64::consts::PI - d)
@@ -166,8 +186,8 @@ fn lerp(x: &[f64], i: usize, f: f64) -> f64 {
 
 /// Every crossing of two different lines of `profiles`, at heights within
 /// [`MAX_CROSSING_HEIGHT_DIFFERENCE_M`], and the adjusted network.
-pub fn network(profiles: &[Columns], lines: Vec<Line>) -> Network {
-    let Some(first) = profiles.iter().find(|c| !c.t_s.is_empty()) else {
+pub fn network(profiles: &[&Columns], lines: Vec<Line>) -> Network {
+    let Some(first) = profiles.iter().copied().find(|c| !c.t_s.is_empty()) else {
         return adjust(lines, Vec::new());
     };
     let plane = Plane::new(first.lat_deg[0], first.lon_deg[0]);
@@ -184,7 +204,7 @@ pub fn network(profiles: &[Columns], lines: Vec<Line>) -> Network {
     let mut crossings = Vec::new();
     for (ia, a) in lines.iter().enumerate() {
         for b in &lines[ia + 1..] {
-            let (ca, cb) = (&profiles[a.profile], &profiles[b.profile]);
+            let (ca, cb) = (profiles[a.profile], profiles[b.profile]);
             let (pa, pb) = (&xy[a.profile], &xy[b.profile]);
             for i in a.first..a.last {
                 for j in b.first..b.last {
@@ -259,6 +279,19 @@ fn adjust(lines: Vec<Line>, mut crossings: Vec<Crossing>) -> Network {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn logs_sharing_a_stem_are_named_by_their_path() {
+        let (a, b, c) = (
+            std::path::Path::new("d1/line.mcap"),
+            std::path::Path::new("d2/line.mcap"),
+            std::path::Path::new("tie.mcap"),
+        );
+        assert_eq!(
+            log_names(&[a, b, c]),
+            ["d1/line.mcap", "d2/line.mcap", "tie"]
+        );
+    }
 
     #[test]
     fn segments_cross_where_expected() {

@@ -230,12 +230,13 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
     } else {
         given
     };
+    let gamma_sensor = sensor_gamma(imu);
     let drift = ties::fit(
         &specs,
         &TieData {
             t_s: &imu.t_s,
             measurement_mps2: &measured,
-            gamma_mps2: &imu.gamma_mps2,
+            gamma_mps2: &gamma_sensor,
         },
         noise.measurement_sigma_mps2,
         noise.measurement_interval_s,
@@ -255,7 +256,6 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         .zip(&imu.lever_up_m)
         .map(|(h, l)| h + l)
         .collect();
-    let gamma_sensor = sensor_gamma(imu);
     let samples = Samples {
         t_s: &imu.t_s,
         lat_rad: &imu.lat_rad,
@@ -283,6 +283,49 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         profile,
         warnings,
     })
+}
+
+/// The profiles of a campaign's logs and the crossovers of their lines (theory §15.8). Lines
+/// are named after their log's file stem (its path where two logs share a stem). Errors: a
+/// tie naming no log of the campaign (2), a profile's own errors, lines that do not cross (65).
+pub fn crossovers(jobs: &[GravityOptions]) -> Result<(Vec<Gravity>, crossover::Network)> {
+    let paths: Vec<&std::path::Path> = jobs.iter().map(|j| j.replay.input.as_path()).collect();
+    for job in jobs {
+        check_tie_logs(&job.ties, &paths)?;
+    }
+    let names = crossover::log_names(&paths);
+    let mut profiles = Vec::with_capacity(jobs.len());
+    let mut lines = Vec::new();
+    for (i, job) in jobs.iter().enumerate() {
+        let g = run(job)?;
+        lines.extend(crossover::lines(&g.profile, i, &names[i]));
+        profiles.push(g);
+    }
+    let columns: Vec<&Columns> = profiles.iter().map(|g| &g.profile).collect();
+    let net = crossover::network(&columns, lines);
+    if net.crossings.is_empty() {
+        return Err(Error::data(format!(
+            "the {} lines of {} log(s) do not cross (at heights within {} m): no crossover to compare",
+            net.lines.len(),
+            jobs.len(),
+            crossover::MAX_CROSSING_HEIGHT_DIFFERENCE_M
+        )));
+    }
+    Ok((profiles, net))
+}
+
+/// Refuses (2) a tie whose `LOG=` names none of `logs`.
+pub fn check_tie_logs(ties: &[TieSpec], logs: &[&std::path::Path]) -> Result<()> {
+    match ties
+        .iter()
+        .find(|t| t.log.is_some() && !logs.iter().any(|l| t.applies_to(l)))
+    {
+        Some(t) => Err(Error::usage(format!(
+            "--tie {}=…: no log of this run is named {0} (give its file name or stem)",
+            t.log.as_deref().unwrap_or_default()
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// The measurement of the log: its gravimeter channel, else the IMU's vertical channel, which
@@ -404,8 +447,8 @@ fn noise_model(opts: &GravityOptions, sink: &GravitySink, mt: &[f64], mv: &[f64]
         [m, n * lat.cos(), -1.0]
     });
     let (velocity_sigma_mps, navigation_source) = match opts.nav_sigma_mps {
-        Some(s) => ([s; 3], "given"),
-        None => (sigma3(v, [1.0; 3]), "estimated"),
+        Some(s) if from_velocity => ([s; 3], "given"),
+        _ => (sigma3(v, [1.0; 3]), "estimated"),
     };
     NoiseModel {
         measurement_sigma_mps2: noise::white_sigma(mv).unwrap_or(0.0),

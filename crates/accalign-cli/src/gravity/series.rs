@@ -58,7 +58,8 @@ pub struct Readings {
 /// requested topic that is missing or of another schema, several candidates.
 pub fn choose(info: &LogInfo, requested: Option<&str>, units: GravimeterUnits) -> Result<Source> {
     let is_gravimeter = |c: &ChannelInfo| {
-        (c.schema_name == FLOAT64_SCHEMA && c.message_encoding == "cdr")
+        (matches!(c.schema_name.as_str(), FLOAT64_SCHEMA | "std_msgs/Float64")
+            && c.message_encoding == "cdr")
             || (c.schema_name == GRAVIMETER_SCHEMA && c.message_encoding == "json")
     };
     let chosen: Option<&ChannelInfo> = match requested {

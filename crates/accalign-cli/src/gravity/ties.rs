@@ -54,7 +54,7 @@ impl std::str::FromStr for TieSpec {
     type Err = String;
 
     fn from_str(text: &str) -> Result<Self, String> {
-        let (log, s) = match text.split_once('=') {
+        let (log, s) = match text.rsplit_once('=') {
             Some((log, rest)) => (Some(log.trim().to_owned()), rest),
             None => (None, text),
         };

@@ -47,9 +47,9 @@ pub const GRAVIMETER_TOPIC: &str = "/gravimeter";
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gaussian {
-    /// Centre, north of the start (km).
+    /// Centre, north of the plane's origin (km).
     pub north_km: f64,
-    /// Centre, east of the start (km).
+    /// Centre, east of the plane's origin (km).
     pub east_km: f64,
     /// Peak disturbance A (mGal), either sign.
     pub amplitude_mgal: f64,
@@ -61,9 +61,9 @@ pub struct Gaussian {
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Sphere {
-    /// Centre, north of the start (km).
+    /// Centre, north of the plane's origin (km).
     pub north_km: f64,
-    /// Centre, east of the start (km).
+    /// Centre, east of the plane's origin (km).
     pub east_km: f64,
     /// Depth of the centre below the ellipsoid (m).
     pub depth_m: f64,
@@ -88,7 +88,7 @@ pub struct FieldFile {
 /// The disturbance field of a scenario, with its local plane.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct GravityField {
-    /// Latitude of the plane's origin, the scenario's start (rad).
+    /// Latitude of the plane's origin (rad): `origin_latitude_deg`, else the scenario's start.
     pub origin_lat_rad: f64,
     /// Longitude of the origin (rad).
     pub origin_lon_rad: f64,

@@ -558,7 +558,7 @@ pub fn report(inputs: ReportInputs<'_>, mut stats: TrajectoryStats) -> TruthRepo
     }
 }
 
-/// The gravity truth of a survey: the field (with its anomalies, on the plane of the start),
+/// The gravity truth of a survey: the field (with its anomalies, on the plane of its origin),
 /// the gravimeter's errors and the intervals at rest with their true gravity.
 #[derive(Clone, Debug, Serialize)]
 pub struct GravityReport {

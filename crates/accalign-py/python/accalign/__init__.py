@@ -25,7 +25,8 @@ Conventions (conventions §1–§2)
 
 Submodules
 ----------
-``accalign.plot`` (needs the ``accalign[plot]`` extra, matplotlib) draws a replay result.
+``accalign.plot`` (needs the ``accalign[plot]`` extra, matplotlib) draws a replay result, a
+gravity profile and a campaign's crossovers.
 """
 
 from __future__ import annotations

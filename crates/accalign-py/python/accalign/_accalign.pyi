@@ -37,6 +37,7 @@ __all__ = [
     "gamma_great_circle",
     "gamma_second_order",
     "geodetic_to_ecef",
+    "gravity_profiles",
     "gravity_vector",
     "max_tilt",
     "ned_to_paper",

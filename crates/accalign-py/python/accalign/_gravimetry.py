@@ -103,9 +103,9 @@ def gravity(
 ) -> Dict[str, Any]:
     """The gravity profile of the log at ``path``, as ``accalign gravity`` makes it.
 
-    Returns one array per column, one row per epoch of ``1/rate_hz`` s: ``t`` (s from the
-    log's first message), ``latitude_deg``, ``longitude_deg``, ``height_m``, ``distance_km``,
-    ``velocity_ne_mps`` (n×2), the filtered terms ``f_up_mgal``, ``d_mgal`` (D = ḧ − E),
+    Returns one array per column, one row per epoch of ``1/rate_hz`` s, each of shape (N,)
+    unless stated: ``t`` (s from the log's first message), ``latitude_deg``,
+    ``longitude_deg``, ``height_m``, ``distance_km``, ``velocity_ne_mps`` (N, 2) in m/s, the filtered terms ``f_up_mgal``, ``d_mgal`` (D = ḧ − E),
     ``hddot_mgal``, ``eotvos_mgal``, ``normal_gravity_mgal``, the disturbance
     ``disturbance_mgal`` = f_up − D − γ and ``disturbance_raw_mgal`` (unfiltered), its predicted
     1-sigma ``sigma_mgal``, the flags ``edge`` (within the filter's reach of an end or a gap)
@@ -134,7 +134,8 @@ def gravity_crossovers(paths: Iterable[PathLike], **options: Any) -> Dict[str, A
     ``lines`` (name ``STEM#k``, ``first``/``last`` epoch, ``course_deg``, ``span_s``),
     ``crossings`` (``line_a``, ``line_b``, ``position_deg``, ``t_s``, ``disturbance_mgal``,
     ``sigma_mgal``, ``difference_mgal``, ``adjusted_mgal``), ``line_bias_mgal``, ``rms_mgal``
-    and ``rms_adjusted_mgal`` (theory §15.8)."""
+    and ``rms_adjusted_mgal`` (theory §15.8). Disturbances are in mGal (1e-5 m/s²), times in
+    s, positions in deg. Lines that do not cross raise ``ValueError``, as the CLI exits 65."""
     names = [_path(f"paths[{i}]", p) for i, p in enumerate(paths)]
     if not names:
         raise ValueError("paths must name at least one log")
