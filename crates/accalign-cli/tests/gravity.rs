@@ -30,6 +30,10 @@ struct Survey {
 }
 
 fn fly(text: &str, name: &str) -> Survey {
+    fly_as(text, name, Format::Ros2)
+}
+
+fn fly_as(text: &str, name: &str, format: Format) -> Survey {
     let dir = tempfile::tempdir().unwrap();
     let source = Source::from_text(text.to_owned(), name, Path::new(name)).unwrap();
     let log = dir.path().join(format!("{name}.mcap"));
@@ -38,7 +42,7 @@ fn fly(text: &str, name: &str) -> Survey {
         truth: simulate::default_truth_path(&log),
         force: true,
     };
-    let truth = simulate::run(&source, Format::Ros2, Some(&files), false, &mut ()).unwrap();
+    let truth = simulate::run(&source, format, Some(&files), false, &mut ()).unwrap();
     Survey {
         _dir: dir,
         log,
@@ -232,6 +236,67 @@ fn predicted_sigma_covers_two_thirds_of_the_errors_and_follows_noisier_gnss() {
     );
     assert!(err10 > 3.0 * err, "{err10} {err}");
     assert!((sigma10 / err10 - 1.0).abs() < 0.2, "{sigma10} {err10}");
+}
+
+#[test]
+fn a_json_log_with_its_gravimeter_in_mps2_gives_the_profile_too() {
+    // accalign.Imu + accalign.NavState + accalign.Gravimeter, the readings in m/s².
+    let text = short_line(11, 0.01).replace("units = \"mgal\"", "units = \"mps2\"");
+    let s = fly_as(&text, "json_line", Format::Json);
+    let mut o = options(&s.log, &s.truth, Filter::default());
+    o.gravimeter_units = accalign_cli::simulate::field::GravimeterUnits::Mps2;
+    let g = gravity::run(&o).unwrap();
+    let e = errors(&g, s.scenario.gravity_field.as_ref().unwrap());
+    assert!(
+        e.len() > 600 && rms(&e) < 0.5,
+        "{} epochs, RMS {}",
+        e.len(),
+        rms(&e)
+    );
+    assert!(
+        matches!(g.lag, LagSource::Estimated(l) if (l.lag_s - 0.35).abs() < 0.01),
+        "{:?}",
+        g.lag
+    );
+    // Read as mGal, the same readings are 1e5 times too small: refused, naming the units.
+    o.gravimeter_units = accalign_cli::simulate::field::GravimeterUnits::Mgal;
+    let e = gravity::run(&o).unwrap_err();
+    assert_eq!(e.exit_code(), 65);
+    assert!(
+        e.message().contains("check --gravimeter-units"),
+        "{}",
+        e.message()
+    );
+}
+
+#[test]
+fn without_ties_the_intervals_at_rest_are_found_and_taken_at_normal_gravity() {
+    let s = survey();
+    let mut o = options(&s.log, &s.truth, Filter::default());
+    o.ties.clear();
+    let g = gravity::run(&o).unwrap();
+    let found: Vec<(f64, f64, &str)> = g
+        .drift
+        .ties
+        .iter()
+        .map(|t| (t.start_s, t.end_s, t.source))
+        .collect();
+    assert_eq!(found.len(), 2, "{found:?}");
+    for ((a, b, source), truth) in found.iter().zip(true_ties(&s.truth)) {
+        assert_eq!(*source, "normal gravity");
+        // The replay's speed is smoothed over ±1 s: the edges of rest move by up to 2 s.
+        assert!(
+            (a - truth.start_s).abs() < 2.5 && (b - truth.end_s).abs() < 2.5,
+            "{found:?}"
+        );
+    }
+    assert!(
+        g.warnings
+            .iter()
+            .any(|w| w.contains("taken at normal gravity")),
+        "{:?}",
+        g.warnings
+    );
 }
 
 #[test]

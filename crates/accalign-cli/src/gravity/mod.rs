@@ -204,6 +204,7 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
         },
     )
     .map_err(in_log)?;
+    check_gain(&lag, &sink.source).map_err(in_log)?;
     let shift = lag.lag_s();
     let measured: Vec<f64> = imu
         .t_s
@@ -326,6 +327,31 @@ pub fn check_tie_logs(ties: &[TieSpec], logs: &[&std::path::Path]) -> Result<()>
         ))),
         None => Ok(()),
     }
+}
+
+/// Gain of the lag fit outside which the measurement is taken to be in other units.
+pub const GAIN_LIMITS: (f64, f64) = (0.5, 2.0);
+
+/// Refuses a measurement whose fast part is not the navigation's vertical acceleration at
+/// about one to one: a gravimeter in other units than `--gravimeter-units` says.
+fn check_gain(lag: &LagSource, source: &Source) -> std::result::Result<(), String> {
+    let LagSource::Estimated(r) = lag else {
+        return Ok(());
+    };
+    if (GAIN_LIMITS.0..=GAIN_LIMITS.1).contains(&r.gain) {
+        return Ok(());
+    }
+    let hint = match source {
+        Source::Gravimeter { units, .. } => format!(
+            "its units are not {} (check --gravimeter-units)",
+            accalign_core::names::Named::name(*units)
+        ),
+        Source::Imu => "the IMU's vertical channel is not in m/s²".to_owned(),
+    };
+    Err(format!(
+        "the measurement follows the navigation's vertical acceleration {:.3e} times over: {hint}",
+        r.gain
+    ))
 }
 
 /// The measurement of the log: its gravimeter channel, else the IMU's vertical channel, which
@@ -473,4 +499,43 @@ pub fn interior_stats(c: &Columns) -> (f64, f64, usize) {
     let mean = idx.iter().map(|&i| c.disturbance_mgal[i]).sum::<f64>() / n;
     let sigma = (idx.iter().map(|&i| c.sigma_mgal[i].powi(2)).sum::<f64>() / n).sqrt();
     (mean, sigma, idx.len())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_swinging_lever_arm_adds_its_vertical_acceleration_to_d() {
+        // The sensor 2 m from the antenna, its height swinging as 0.3 sin(ω t): D gains
+        // −0.3 ω² sin(ω t).
+        let w = 2.0 * std::f64::consts::PI / 8.0;
+        let t: Vec<f64> = (0..4000).map(|k| f64::from(k) * 0.01).collect();
+        let imu = ImuSeries {
+            lever_up_m: t.iter().map(|t| 0.3 * (w * t).sin()).collect(),
+            d_mps2: vec![0.01; t.len()],
+            t_s: t.clone(),
+            ..ImuSeries::default()
+        };
+        let d = sensor_d(&imu);
+        for i in 1..t.len() - 1 {
+            let expected = 0.01 - 0.3 * w * w * (w * t[i]).sin();
+            assert!((d[i] - expected).abs() < 1e-5, "{i}: {} {expected}", d[i]);
+        }
+    }
+
+    #[test]
+    fn gamma_moves_with_the_sensor_height_by_the_free_air_gradient() {
+        let imu = ImuSeries {
+            t_s: vec![0.0],
+            lat_rad: vec![0.8],
+            h_m: vec![1500.0],
+            gamma_mps2: vec![9.80],
+            lever_up_m: vec![2.0],
+            ..ImuSeries::default()
+        };
+        let g = sensor_gamma(&imu)[0];
+        // About −0.3086 mGal per metre.
+        assert!(((g - 9.80) * 1e5 / 2.0 + 0.3086).abs() < 0.002, "{g}");
+    }
 }
