@@ -98,11 +98,11 @@ pub struct GravityArgs {
     #[arg(long, value_name = "[LOG=]START,END,GRAVITY")]
     pub tie: Vec<TieSpec>,
     /// Largest drift the ties may show (mGal/h); beyond it they disagree (exit 65).
-    #[arg(long, value_name = "MGAL_PER_H", default_value_t = DEFAULT_MAX_DRIFT_MGAL_PER_H, value_parser = parse_positive)]
+    #[arg(long, value_name = "MGAL_PER_H", default_value_t = DEFAULT_MAX_DRIFT_MGAL_PER_H, value_parser = super::replay::parse_positive)]
     pub max_drift: f64,
     /// Navigation velocity noise per epoch (m/s) for the predicted 1-sigma (default: estimated
     /// from the log's velocities; a log without a velocity channel uses its fixes' noise).
-    #[arg(long, value_name = "MPS", value_parser = parse_positive)]
+    #[arg(long, value_name = "MPS", value_parser = super::replay::parse_positive)]
     pub nav_sigma: Option<f64>,
     /// Fixed position LAT,LON,HEIGHT for logs without a fix channel.
     #[arg(long, value_name = "LAT,LON,H", value_parser = parse_position, allow_hyphen_values = true)]
@@ -116,13 +116,6 @@ pub struct GravityArgs {
     /// Topics of the input roles.
     #[command(flatten)]
     pub input: InputArgs,
-}
-
-fn parse_positive(s: &str) -> std::result::Result<f64, String> {
-    match s.parse::<f64>() {
-        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
-        _ => Err(format!("expected a positive number, got '{s}'")),
-    }
 }
 
 fn parse_rate(s: &str) -> std::result::Result<f64, String> {

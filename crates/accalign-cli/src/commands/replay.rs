@@ -269,7 +269,8 @@ pub fn parse_lever_arm(s: &str) -> std::result::Result<[f64; 3], String> {
     }
 }
 
-fn parse_positive(s: &str) -> std::result::Result<f64, String> {
+/// A finite number > 0.
+pub fn parse_positive(s: &str) -> std::result::Result<f64, String> {
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
         _ => Err(format!("expected a positive number, got '{s}'")),

@@ -126,6 +126,16 @@ pub struct NoiseIntegrals {
 impl Filter {
     /// Refuses a filter that needs more data than `duration_s` or is too fine for `rate_hz`.
     pub fn check(&self, rate_hz: f64, duration_s: f64) -> Result<(), String> {
+        // A Butterworth's reach is measured on its impulse response: refuse one whose time
+        // constant alone exceeds the data before building that response.
+        if let Self::Butterworth { order, cutoff_hz } = *self
+            && f64::from(order) / cutoff_hz > duration_s
+        {
+            return Err(format!(
+                "the filter {self} reaches {:.0} s, longer than the data ({duration_s:.0} s): use a shorter filter",
+                f64::from(order) / cutoff_hz
+            ));
+        }
         let span = 2.0 * self.half_span_s(rate_hz);
         if span > duration_s {
             return Err(format!(
@@ -461,6 +471,29 @@ mod tests {
         assert!(whole < 0.01, "{whole}");
         assert!(three > 1.0, "{three}");
         assert!((six - whole).abs() < 0.01 * whole, "{six} {whole}");
+    }
+
+    #[test]
+    fn a_filter_longer_than_the_data_is_refused_before_it_is_built() {
+        let b = Filter::Butterworth {
+            order: 4,
+            cutoff_hz: 1e-300,
+        };
+        assert!(
+            b.check(1.0, 3600.0)
+                .unwrap_err()
+                .contains("longer than the data")
+        );
+        let g = Filter::Gaussian {
+            sigma_s: 1e300,
+            cut: 6.0,
+        };
+        assert!(
+            g.check(1.0, 3600.0)
+                .unwrap_err()
+                .contains("longer than the data")
+        );
+        assert!(Filter::default().check(1.0, 3600.0).is_ok());
     }
 
     #[test]

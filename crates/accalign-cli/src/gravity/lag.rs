@@ -50,9 +50,11 @@ pub fn high_pass(s: Series<'_>, half_s: f64) -> Vec<f64> {
     let (mut lo, mut hi) = (0, 0);
     (0..n)
         .map(|i| {
-            while s.t_s[lo] < s.t_s[i] - half_s {
+            // Bounded by i on both sides, so that stamps out of order cannot run off the ends.
+            while lo < i && s.t_s[lo] < s.t_s[i] - half_s {
                 lo += 1;
             }
+            hi = hi.max(i + 1);
             while hi < n && s.t_s[hi] <= s.t_s[i] + half_s {
                 hi += 1;
             }
@@ -143,6 +145,9 @@ pub fn estimate(measurement: Series<'_>, nav: Series<'_>, max_lag_s: f64) -> Res
     let (Some(&a0), Some(&a1)) = (nav.t_s.first(), nav.t_s.last()) else {
         return Err("no navigation data to find the lag against".into());
     };
+    if nav.t_s.len() < 2 || a1 <= a0 {
+        return Err("too little navigation data to find the lag against (give --lag)".into());
+    }
     let margin = max_lag_s + 1.0;
     let m_hp = high_pass(measurement, HIGH_PASS_HALF_S);
     let a = high_pass(nav, HIGH_PASS_HALF_S);
@@ -223,6 +228,16 @@ mod tests {
             estimate(Series { t_s: &tm, x: &m }, Series { t_s: &ta, x: &a }, 1.0).expect("lag");
         assert!((lag.lag_s - 0.3374).abs() < 1e-4, "{lag:?}");
         assert!(lag.correlation > 0.99, "{lag:?}");
+    }
+
+    #[test]
+    fn stamps_out_of_order_do_not_run_off_the_ends() {
+        let t = [5.0, 1.0, 30.0, 2.0, 0.5];
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(high_pass(Series { t_s: &t, x: &x }, 10.0).len(), 5);
+        let one = [1.0];
+        let s = Series { t_s: &one, x: &one };
+        assert!(estimate(s, s, 1.0).is_err());
     }
 
     #[test]

@@ -175,9 +175,16 @@ pub fn run(opts: &GravityOptions) -> Result<Gravity> {
     let source = vertical_channel(opts)?;
     let mut sink = GravitySink::new(source, opts.lever_arm_m);
     let summary = replay(&ro, &mut sink)?;
+    sink.gravimeter.sort_by_time();
     let in_log = |e: String| Error::data(format!("{path}: {e}"));
     let mut warnings = Vec::new();
     let imu = &sink.imu;
+    if imu.t_s.len() < 2 {
+        return Err(Error::data(format!(
+            "{path}: {} IMU sample(s) compensated: too few for a profile",
+            imu.t_s.len()
+        )));
+    }
     let d_sensor = sensor_d(imu);
     let (mt, mv) = match &sink.source {
         Source::Imu => (imu.t_s.as_slice(), imu.f_up_imu_mps2.as_slice()),
@@ -417,7 +424,7 @@ fn value_at(t: &[f64], x: &[f64], at: f64) -> f64 {
     let (Some(&first), Some(&last)) = (t.first(), t.last()) else {
         return f64::NAN;
     };
-    if !(first..=last).contains(&at) {
+    if t.len() < 2 || !(first..=last).contains(&at) {
         return f64::NAN;
     }
     let j = t.partition_point(|&v| v < at).clamp(1, t.len() - 1);

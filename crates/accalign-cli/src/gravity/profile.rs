@@ -117,7 +117,8 @@ fn block_means(s: &Samples<'_>, drift: &Drift, rate_hz: f64) -> Blocks {
     while i < n {
         let k = ((s.t_s[i] - t0) * rate_hz).floor();
         let end = t0 + (k + 1.0) / rate_hz;
-        let j = i + s.t_s[i..].partition_point(|&t| t < end);
+        // At least sample i, whatever the rounding of `end`.
+        let j = (i + s.t_s[i..].partition_point(|&t| t < end)).max(i + 1);
         let valid: Vec<usize> = (i..j)
             .filter(|&q| s.measurement_mps2[q].is_finite())
             .collect();

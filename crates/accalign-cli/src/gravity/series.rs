@@ -53,6 +53,20 @@ pub struct Readings {
     pub value_mps2: Vec<f64>,
 }
 
+impl Readings {
+    /// Puts the readings in time order (a channel may hold them out of order).
+    pub fn sort_by_time(&mut self) {
+        let mut pairs: Vec<(f64, f64)> = self
+            .t_s
+            .iter()
+            .copied()
+            .zip(self.value_mps2.iter().copied())
+            .collect();
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        (self.t_s, self.value_mps2) = pairs.into_iter().unzip();
+    }
+}
+
 /// The gravimeter channel of the log: `requested` (which must exist and have a gravimeter
 /// schema), else the one channel with such a schema; none: the IMU's vertical. Errors (3): a
 /// requested topic that is missing or of another schema, several candidates.
