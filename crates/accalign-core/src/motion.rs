@@ -7,6 +7,8 @@
 //! The Eötvös corrections of theory §6.3 are [`eotvos_exact_mps2`], [`eotvos_harlan_mps2`]
 //! and [`eotvos_classic_mps2`].
 
+pub mod lanes;
+
 use crate::earth::Ellipsoid;
 use crate::frames::{Ned, Vector};
 use crate::gravity::{Deflection, gravity_ned};

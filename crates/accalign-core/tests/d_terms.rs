@@ -4,11 +4,13 @@
 mod common;
 
 use accalign_core::gravity::{Deflection, gravity_ned};
+use accalign_core::motion::lanes::{self, NavLanes};
 use accalign_core::motion::specific_force_ned;
 use accalign_core::motion::{DTerms, NavState, PaperMotion, d_exact};
 use accalign_core::{Vector, WGS84};
 use common::{CLOSED_FORM_TOL, assert_close, num, state_of, vectors};
 use proptest::prelude::*;
+use rand::{Rng, SeedableRng};
 
 #[test]
 fn exact_d_terms_match_every_case() {
@@ -35,6 +37,99 @@ fn exact_d_terms_match_every_case() {
             CLOSED_FORM_TOL,
         );
     }
+}
+
+/// The states of `states` side by side, in lanes of [`lanes::LANES`] (the last one padded with
+/// the first state).
+fn in_lanes(states: &[NavState]) -> Vec<NavLanes> {
+    states
+        .chunks(lanes::LANES)
+        .map(|chunk| {
+            let s = |i: usize| chunk.get(i).unwrap_or(&chunk[0]);
+            let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|i| f(s(i)));
+            NavLanes {
+                lat_rad: column(&|s| s.lat_rad),
+                h_m: column(&|s| s.h_m),
+                v_ned_mps: [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k])),
+                a_ned_mps2: [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k])),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn lanes_match_every_case() {
+    let cases = vectors()["D_terms"].as_array().unwrap().clone();
+    let states: Vec<NavState> = cases.iter().map(state_of).collect();
+    for (k, l) in in_lanes(&states).iter().enumerate() {
+        let d = lanes::d_exact(&WGS84, l);
+        for i in 0..lanes::LANES.min(cases.len() - k * lanes::LANES) {
+            let case = &cases[k * lanes::LANES + i];
+            let (name, e) = (case["name"].as_str().unwrap(), &case["expected"]);
+            for (what, got, key) in [("D1", d[0][i], "D1_mps2"), ("D2", d[1][i], "D2_mps2")]
+                .into_iter()
+                .chain([("D", -d[2][i], "D_mps2")])
+            {
+                assert_close(&format!("{name} {what}"), got, num(e, key), CLOSED_FORM_TOL);
+            }
+        }
+    }
+}
+
+/// The scale of the terms of each component of `D^n = a + (2 Ω_ie^n + ω_en^n) × v`, every
+/// term by its absolute value: `|a_c| + (|2Ω_j| + |ω_j|)|v_m| + (|2Ω_m| + |ω_m|)|v_j|`.
+fn term_scale(s: &NavState) -> [f64; 3] {
+    use accalign_core::motion::{earth_rate_ned, transport_rate_ned};
+    let earth = earth_rate_ned(&WGS84, s.lat_rad).to_array();
+    let transport = transport_rate_ned(&WGS84, s).to_array();
+    let o: [f64; 3] = core::array::from_fn(|k| 2.0 * earth[k].abs() + transport[k].abs());
+    let (a, v) = (s.a_ned_mps2.to_array(), s.v_ned_mps.to_array());
+    core::array::from_fn(|c| {
+        let (j, m) = ((c + 1) % 3, (c + 2) % 3);
+        a[c].abs() + o[j] * v[m].abs() + o[m] * v[j].abs()
+    })
+}
+
+/// The lanes against the scalar path on 10⁶ random states: each component within 2⁻⁵⁰ of
+/// the scale of its terms (the bound documented on `lanes::d_exact`), most of them equal.
+#[test]
+fn lanes_agree_with_the_scalar_path() {
+    let mut rng = rand::rngs::StdRng::seed_from_u64(16);
+    let states: Vec<NavState> = (0..1_000_000)
+        .map(|_| NavState {
+            lat_rad: rng.random_range(-core::f64::consts::FRAC_PI_2..=core::f64::consts::FRAC_PI_2),
+            lon_rad: 0.0,
+            h_m: rng.random_range(-400.0..20_000.0),
+            v_ned_mps: Vector::new(
+                rng.random_range(-300.0..300.0),
+                rng.random_range(-300.0..300.0),
+                rng.random_range(-30.0..30.0),
+            ),
+            a_ned_mps2: Vector::new(
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+                rng.random_range(-5.0..5.0),
+            ),
+        })
+        .collect();
+    let (mut worst, mut equal) = (0.0f64, 0usize);
+    for (k, l) in in_lanes(&states).iter().enumerate() {
+        let d = lanes::d_exact(&WGS84, l);
+        for i in 0..lanes::LANES {
+            let s = &states[k * lanes::LANES + i];
+            let scalar = d_exact(&WGS84, s).to_array();
+            let scale = term_scale(s);
+            for c in 0..3 {
+                worst = worst.max((d[c][i] - scalar[c]).abs() / scale[c]);
+                equal += usize::from(d[c][i] == scalar[c]);
+            }
+        }
+    }
+    eprintln!(
+        "worst {worst:e} = 2^{:.2}, equal {equal} of 3e6",
+        worst.log2()
+    );
+    assert!(worst <= 2f64.powi(-50), "worst scaled difference {worst:e}");
 }
 
 fn any_position() -> impl Strategy<Value = (f64, f64, f64)> {

@@ -12,6 +12,7 @@
 use accalign_core::compensate::Compensator;
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
 use accalign_core::motion::NavState;
+pub use accalign_core::motion::lanes::LANES;
 use accalign_core::names::Named;
 use accalign_core::{Ellipsoid, GRS80, WGS84};
 use core::ops::Range;
@@ -242,6 +243,53 @@ impl<'a> Source<'a> {
     }
 }
 
+impl Source<'_> {
+    /// Samples `first .. first + len` (`1 ≤ len ≤ LANES`) side by side: value `c` of sample
+    /// `first + l` in `x[c][l]`, the lanes past `len` repeating the last sample. A full group
+    /// of a contiguous argument of width 1 or 3 is read as one fixed-size block, and each
+    /// lane array is built whole and stored whole: a 32-byte load right after 8-byte stores
+    /// of the same bytes would stall (no store forwarding).
+    #[inline(always)]
+    fn fill_lanes(&self, first: usize, len: usize, x: &mut [[f64; LANES]]) {
+        match self {
+            Self::Rows {
+                data,
+                stride,
+                width,
+            } if len == LANES && stride == width => {
+                let block = &data[first * width..(first + LANES) * width];
+                if let ([x0], Ok(b)) = (&mut *x, <&[f64; LANES]>::try_from(block)) {
+                    *x0 = *b;
+                } else if let ([x0, x1, x2], Ok(b)) =
+                    (&mut *x, <&[f64; 3 * LANES]>::try_from(block))
+                {
+                    *x0 = core::array::from_fn(|l| b[3 * l]);
+                    *x1 = core::array::from_fn(|l| b[3 * l + 1]);
+                    *x2 = core::array::from_fn(|l| b[3 * l + 2]);
+                } else {
+                    for (c, xc) in x.iter_mut().enumerate() {
+                        *xc = core::array::from_fn(|l| block[l * width + c]);
+                    }
+                }
+            }
+            _ => {
+                for (c, xc) in x.iter_mut().enumerate() {
+                    *xc = core::array::from_fn(|l| self.value(first + l.min(len - 1), c));
+                }
+            }
+        }
+    }
+
+    /// Value `c` of sample `i`.
+    #[inline(always)]
+    fn value(&self, i: usize, c: usize) -> f64 {
+        match self {
+            Self::Rows { data, stride, .. } => data[i * stride + c],
+            Self::Strided(view) => view[[i, c]],
+        }
+    }
+}
+
 /// `out.copy_from_slice(values)` as plain 8-byte moves for the usual widths (a scalar, a
 /// vector): `copy_from_slice` of a run-time width is a `memmove` call, once per argument and
 /// sample (8 % of `d_terms` on 1e6 samples).
@@ -285,6 +333,17 @@ impl<'a, const I: usize> Samples<'a, I> {
         }
     }
 
+    /// Samples `first .. first + len` (`1 ≤ len ≤ LANES`) side by side: value `k` of sample
+    /// `first + l` in `x[k][l]`; the lanes past `len` repeat the last sample.
+    #[inline(always)]
+    fn fill_lanes(&self, first: usize, len: usize, x: &mut [[f64; LANES]; I]) {
+        let mut j = 0;
+        for (source, width) in &self.sources {
+            source.fill_lanes(first, len, &mut x[j..j + width]);
+            j += width;
+        }
+    }
+
     /// Calls `f` with the values of every sample of `rows` in order; the first failing sample
     /// stops the loop and its error carries the sample number.
     pub fn try_for_each<F>(&self, rows: Range<usize>, mut f: F) -> Result<(), CoreError>
@@ -324,36 +383,97 @@ pub fn map_samples<const I: usize, const O: usize, F>(
 where
     F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
 {
-    let n = samples.len();
-    let mut data = vec![0.0; n * O];
-    if n == 0 || O == 0 {
+    map_blocks(
+        samples.len(),
+        O,
+        &|rows: Range<usize>, out: &mut [&mut [f64]]| {
+            let start = rows.start;
+            samples.try_for_each(rows, |i, r| {
+                for (column, value) in out.iter_mut().zip(f(r)?) {
+                    column[i - start] = value;
+                }
+                Ok(())
+            })
+        },
+    )
+}
+
+/// [`map_samples`] for a kernel that takes [`LANES`] samples at once, one array per input
+/// value, and cannot fail: every full group of samples goes to `f` as it is; the last group
+/// of a block is padded with copies of its last sample, whose results are dropped. The loop
+/// runs with the widest SIMD instructions of the CPU ([`crate::simd::widest`]).
+pub fn map_lanes<const I: usize, const O: usize, F>(samples: &Samples<'_, I>, f: &F) -> Vec<f64>
+where
+    F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O] + Sync,
+{
+    let mapped = map_blocks(
+        samples.len(),
+        O,
+        &|rows: Range<usize>, out: &mut [&mut [f64]]| {
+            crate::simd::widest(
+                #[inline(always)]
+                || lanes_block(samples, f, rows, out),
+            );
+            Ok(())
+        },
+    );
+    mapped.unwrap_or_else(|_: CoreError| unreachable!("map_lanes' blocks do not fail"))
+}
+
+/// One block of [`map_lanes`]: the samples of `rows` through `f`, into `out` (the block's part
+/// of each output column).
+#[inline(always)]
+fn lanes_block<const I: usize, const O: usize, F>(
+    samples: &Samples<'_, I>,
+    f: &F,
+    rows: Range<usize>,
+    out: &mut [&mut [f64]],
+) where
+    F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O],
+{
+    let mut x = [[0.0; LANES]; I];
+    for first in rows.clone().step_by(LANES) {
+        let len = LANES.min(rows.end - first);
+        samples.fill_lanes(first, len, &mut x);
+        let at = first - rows.start;
+        for (column, y) in out.iter_mut().zip(f(&x)) {
+            if len == LANES {
+                column[at..at + LANES].copy_from_slice(&y);
+            } else {
+                column[at..at + len].copy_from_slice(&y[..len]);
+            }
+        }
+    }
+}
+
+/// The column-major `(N, O)` values of `n` samples, computed by `block(rows, out)` for
+/// contiguous blocks of rows (a multiple of [`LANES`] long but the last), `out` being the
+/// block's part of each of the `O` columns; the blocks run on the available cores.
+fn map_blocks<F>(n: usize, o: usize, block: &F) -> Result<Vec<f64>, CoreError>
+where
+    F: Fn(Range<usize>, &mut [&mut [f64]]) -> Result<(), CoreError> + Sync,
+{
+    let mut data = vec![0.0; n * o];
+    if n == 0 || o == 0 {
         return Ok(data);
     }
-    let block = n.div_ceil(thread_count(n));
+    let size = n.div_ceil(thread_count(n)).next_multiple_of(LANES);
     let mut columns: Vec<&mut [f64]> = data.chunks_mut(n).collect();
     let blocks: Vec<(Range<usize>, Vec<&mut [f64]>)> = (0..n)
-        .step_by(block)
+        .step_by(size)
         .map(|start| {
-            let end = (start + block).min(n);
+            let end = (start + size).min(n);
             (start..end, split_off_front(&mut columns, end - start))
         })
         .collect();
-    let map_block = |(rows, mut out): (Range<usize>, Vec<&mut [f64]>)| {
-        let start = rows.start;
-        samples.try_for_each(rows, |i, r| {
-            for (column, value) in out.iter_mut().zip(f(r)?) {
-                column[i - start] = value;
-            }
-            Ok(())
-        })
-    };
+    let run = |(rows, mut out): (Range<usize>, Vec<&mut [f64]>)| block(rows, &mut out);
     let results: Vec<Result<(), CoreError>> = if blocks.len() == 1 {
-        blocks.into_iter().map(map_block).collect()
+        blocks.into_iter().map(run).collect()
     } else {
         std::thread::scope(|scope| {
             let handles: Vec<_> = blocks
                 .into_iter()
-                .map(|b| scope.spawn(move || map_block(b)))
+                .map(|b| scope.spawn(move || run(b)))
                 .collect();
             handles.into_iter().map(join_block).collect()
         })
@@ -395,9 +515,30 @@ pub fn map_rows<'py, const I: usize, const O: usize, F>(
 where
     F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
 {
+    map_columns::<I, O>(py, columns, |samples| map_samples(samples, &f))
+}
+
+/// [`map_rows`] with a kernel of [`LANES`] samples ([`map_lanes`]).
+pub fn map_rows_in_lanes<'py, const I: usize, const O: usize, F>(
+    py: Python<'py>,
+    columns: &[PyReadonlyArray2<'py, f64>],
+    f: F,
+) -> PyResult<Bound<'py, PyArray2<f64>>>
+where
+    F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O] + Sync,
+{
+    map_columns::<I, O>(py, columns, |samples| Ok(map_lanes(samples, &f)))
+}
+
+/// The `(N, O)` array of what `map` computes from the samples of `columns`, without the GIL.
+fn map_columns<'py, const I: usize, const O: usize>(
+    py: Python<'py>,
+    columns: &[PyReadonlyArray2<'py, f64>],
+    map: impl FnOnce(&Samples<'_, I>) -> Result<Vec<f64>, CoreError> + Send,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
     let samples = Samples::<I>::new(&views)?;
-    let data = py.detach(|| map_samples(&samples, &f))?;
+    let data = py.detach(|| map(&samples))?;
     let out = Array2::from_shape_vec((samples.len(), O).f(), data)
         .map_err(|e| CoreError::invalid("result", format_args!("has a bad shape: {e}")))?;
     Ok(out.into_pyarray(py))

@@ -17,6 +17,7 @@ use accalign_core::calibration::{
 use accalign_core::compensate::Compensator;
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
 use accalign_core::gravity::{Deflection, GravityModel};
+use accalign_core::motion::lanes::{self, NavLanes};
 use accalign_core::motion::{
     DModel, DTerms, NavState, PaperMotion, eotvos_classic_mps2, eotvos_exact_mps2,
     eotvos_harlan_mps2,
@@ -33,7 +34,9 @@ use accalign_core::vertical::{
 use numpy::PyArray2;
 use pyo3::prelude::*;
 
-use crate::convert::{Columns, choice, ellipsoid_named, map_rows, named, nav_state, vec3};
+use crate::convert::{
+    Columns, LANES, choice, ellipsoid_named, map_rows, map_rows_in_lanes, named, nav_state, vec3,
+};
 use crate::error::CoreError;
 
 type Out<'py> = PyResult<Bound<'py, PyArray2<f64>>>;
@@ -172,6 +175,24 @@ pub fn d_terms<'py>(
     ellipsoid: &str,
 ) -> Out<'py> {
     let (m, ell) = (parse_d_model("model", model)?, ellipsoid_named(ellipsoid)?);
+    if m == DModel::Exact {
+        return map_rows_in_lanes(
+            py,
+            &columns,
+            #[inline(always)]
+            |x: &[[f64; LANES]; 8]| {
+                let [lat_rad, h_m, vn, ve, vd, an, ae, ad] = *x;
+                let states = NavLanes {
+                    lat_rad,
+                    h_m,
+                    v_ned_mps: [vn, ve, vd],
+                    a_ned_mps2: [an, ae, ad],
+                };
+                let [d_n, d_e, d_d] = lanes::d_exact(&ell, &states);
+                [d_n, d_e, d_d.map(|d| -d)]
+            },
+        );
+    }
     map_rows(py, &columns, |r: &[f64; 8]| {
         let s = nav_state(r[0], r[1], &r[2..5], &r[5..8]);
         let d = DTerms::from_ned(&d_ned_of(ell, m, &s));

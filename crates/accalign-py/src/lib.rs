@@ -21,9 +21,10 @@
 //! | [`alignment`] | `AlignmentEstimator` |
 //! | [`convert`] | argument arrays ↔ core types, option names, attitude checks, the sample loop |
 //! | [`io`] | `replay` and `simulate` (MCAP logs, through `accalign-cli`) |
+//! | [`simd`] | runtime choice of AVX2 for the sample loops (the crate's only `unsafe`) |
 //! | [`error`] | core errors → `ValueError`; tool errors → the exception of their exit class |
 
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod alignment;
@@ -33,6 +34,7 @@ pub mod error;
 pub mod functions;
 pub mod gravimetry;
 pub mod io;
+pub mod simd;
 
 use pyo3::prelude::*;
 

@@ -1,0 +1,84 @@
+//! The exact motion term of [`LANES`] samples at once (theory §6.3 "(11-exact)", §6.4), for
+//! callers with many samples (the Python `d_terms`): the samples side by side in
+//! [`NavLanes`], evaluated without branches so that the compiler keeps the lanes in SIMD
+//! registers, `sin φ`/`cos φ` included ([`sin_cos_lanes`]).
+//!
+//! The arithmetic is [`d_exact`]'s, operation for operation; only `sin φ` and `cos φ` may
+//! round differently in their last bit, which bounds the difference to the scalar path (see
+//! [`d_exact`](self::d_exact)).
+
+use crate::earth::Ellipsoid;
+use crate::frames::Vector;
+use crate::math::{sin_cos_lanes, sqrt};
+use crate::motion::NavState;
+
+/// Samples per call of [`d_exact`](self::d_exact): eight, two 256-bit registers per quantity.
+pub const LANES: usize = 8;
+
+/// The navigation states of [`LANES`] samples, one array per quantity (what
+/// [`NavState`] holds for one sample; the longitude is not needed).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavLanes {
+    /// Geodetic latitude φ (rad).
+    pub lat_rad: [f64; LANES],
+    /// Height above the ellipsoid h (m).
+    pub h_m: [f64; LANES],
+    /// NED velocity relative to the Earth, by component N, E, D (m/s).
+    pub v_ned_mps: [[f64; LANES]; 3],
+    /// `dv^n/dt`, by component N, E, D (m/s²).
+    pub a_ned_mps2: [[f64; LANES]; 3],
+}
+
+impl NavLanes {
+    /// Sample `i` (< [`LANES`]) as a [`NavState`] (longitude 0).
+    pub fn state(&self, i: usize) -> NavState {
+        let [v, a] = [&self.v_ned_mps, &self.a_ned_mps2].map(|x| [x[0][i], x[1][i], x[2][i]]);
+        NavState {
+            lat_rad: self.lat_rad[i],
+            lon_rad: 0.0,
+            h_m: self.h_m[i],
+            v_ned_mps: Vector::new(v[0], v[1], v[2]),
+            a_ned_mps2: Vector::new(a[0], a[1], a[2]),
+        }
+    }
+}
+
+/// [`d_exact`](crate::motion::d_exact) of the [`LANES`] samples of `s`: `D^n` (m/s²) by
+/// component N, E, D.
+///
+/// With every `|φ| ≤` [`SIN_COS_LANES_MAX_RAD`](crate::math::SIN_COS_LANES_MAX_RAD) the
+/// lanes are evaluated together; the result differs from the scalar path only through the
+/// last bit of `sin φ`, `cos φ`. Measured on 10⁶ random states (tests/d_terms.rs): each
+/// component within 2⁻⁵⁰ ≈ 8.9·10⁻¹⁶ of the scale of its terms, `|a_i| + |ω_j v_k| +
+/// |ω_k v_j|` (a relative bound on the component itself cannot hold where the terms cancel).
+/// Otherwise (a latitude out of that range, or not finite) every lane takes the scalar path.
+#[inline(always)]
+pub fn d_exact(ell: &Ellipsoid, s: &NavLanes) -> [[f64; LANES]; 3] {
+    let Some((sin_lat, cos_lat)) = sin_cos_lanes(&s.lat_rad) else {
+        let d: [_; LANES] = core::array::from_fn(|i| crate::motion::d_exact(ell, &s.state(i)));
+        return [0, 1, 2].map(|k| d.map(|d| d.to_array()[k]));
+    };
+    let (e2, a_m, w_ie) = (ell.e2(), ell.a_m, ell.omega_radps);
+    let [vn, ve, vd] = &s.v_ned_mps;
+    let mut d = s.a_ned_mps2;
+    for i in 0..LANES {
+        let (sl, cl, h) = (sin_lat[i], cos_lat[i], s.h_m[i]);
+        // N = a/√w², M = N (1 − e²)/w², with one division for 1/√w².
+        let w2 = 1.0 - e2 * sl * sl;
+        let inv_w = 1.0 / sqrt(w2);
+        let n = a_m * inv_w;
+        let (rm, rn) = (n * (1.0 - e2) * inv_w * inv_w + h, n + h);
+        // 1/(M + h), 1/(N + h) and tan φ from one division.
+        let q = 1.0 / (rm * rn * cl);
+        let (inv_rm, inv_rn) = (rn * cl * q, rm * cl * q);
+        let tan_lat = sl * (rm * rn * q);
+        // ω = 2 Ω_ie^n + ω_en^n, D = a + ω × v (Site::d_exact).
+        let wn = 2.0 * w_ie * cl + ve[i] * inv_rn;
+        let we = -vn[i] * inv_rm;
+        let wd = -2.0 * w_ie * sl - ve[i] * tan_lat * inv_rn;
+        d[0][i] += we * vd[i] - wd * ve[i];
+        d[1][i] += wd * vn[i] - wn * vd[i];
+        d[2][i] += wn * ve[i] - we * vn[i];
+    }
+    d
+}
