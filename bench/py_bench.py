@@ -80,7 +80,9 @@ def main() -> None:
     columns = [lat.reshape(-1, 1), h.reshape(-1, 1), v, a]
 
     def native_core():
-        return _native.d_terms(columns, "exact", "WGS84")
+        out = np.empty((3, len(lat)))
+        _native.d_terms(columns, out, "exact", "WGS84")
+        return out
 
     native()  # warm up (page in, first-call costs)
     numpy_impl()

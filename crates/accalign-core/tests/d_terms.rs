@@ -130,6 +130,43 @@ fn lanes_agree_with_the_scalar_path() {
         worst.log2()
     );
     assert!(worst <= 2f64.powi(-50), "worst scaled difference {worst:e}");
+    assert!(
+        equal > 2_900_000,
+        "only {equal} of 3e6 components equal to the bit"
+    );
+}
+
+/// A latitude beyond the lanes' range, or a height beyond theirs, sends the whole group
+/// through the scalar path: the same bits as `d_exact`.
+#[test]
+fn lanes_out_of_range_take_the_scalar_path() {
+    let state = |lat_rad: f64, h_m: f64| NavState {
+        lat_rad,
+        h_m,
+        v_ned_mps: Vector::new(120.0, -40.0, 2.0),
+        a_ned_mps2: Vector::new(0.1, 0.0, -0.2),
+        ..NavState::default()
+    };
+    for odd in [
+        state(2.5, 0.0),
+        state(-7.0, 0.0),
+        state(0.3, 2e9),
+        state(f64::NAN, 0.0),
+    ] {
+        let mut states = vec![state(0.5, 100.0); lanes::LANES];
+        states[3] = odd;
+        let d = lanes::d_exact(&WGS84, &in_lanes(&states)[0]);
+        for (i, s) in states.iter().enumerate() {
+            let scalar = d_exact(&WGS84, s).to_array();
+            for c in 0..3 {
+                assert_eq!(
+                    d[c][i].to_bits(),
+                    scalar[c].to_bits(),
+                    "lane {i} component {c}"
+                );
+            }
+        }
+    }
 }
 
 fn any_position() -> impl Strategy<Value = (f64, f64, f64)> {

@@ -18,7 +18,7 @@ use accalign_core::{Ellipsoid, GRS80, WGS84};
 use core::ops::Range;
 use nalgebra::Matrix3;
 use numpy::ndarray::{Array2, ArrayView2, Axis, ShapeBuilder};
-use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2};
+use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyReadwriteArray2};
 use pyo3::prelude::*;
 
 use crate::error::CoreError;
@@ -383,9 +383,23 @@ pub fn map_samples<const I: usize, const O: usize, F>(
 where
     F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
 {
-    map_blocks(
+    let mut data = vec![0.0; samples.len() * O];
+    map_samples_into(samples, &mut data, f)?;
+    Ok(data)
+}
+
+/// [`map_samples`] into `data`, of `O · N` values.
+pub fn map_samples_into<const I: usize, const O: usize, F>(
+    samples: &Samples<'_, I>,
+    data: &mut [f64],
+    f: &F,
+) -> Result<(), CoreError>
+where
+    F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
+{
+    map_blocks_into(
+        data,
         samples.len(),
-        O,
         &|rows: Range<usize>, out: &mut [&mut [f64]]| {
             let start = rows.start;
             samples.try_for_each(rows, |i, r| {
@@ -398,43 +412,61 @@ where
     )
 }
 
-/// [`map_samples`] for a kernel that takes [`LANES`] samples at once, one array per input
-/// value, and cannot fail: every full group of samples goes to `f` as it is; the last group
-/// of a block is padded with copies of its last sample, whose results are dropped. The loop
-/// runs with the widest SIMD instructions of the CPU ([`crate::simd::widest`]).
-pub fn map_lanes<const I: usize, const O: usize, F>(samples: &Samples<'_, I>, f: &F) -> Vec<f64>
+/// [`map_samples`] into `data` (`O` columns of N, as [`map_samples`] returns them) for a
+/// kernel that takes [`LANES`] samples at once, one array per input value, and cannot fail:
+/// every full group of samples goes to `f` as it is; the last group of a block is padded with
+/// copies of its last sample, whose results are dropped. The loop runs with the widest SIMD
+/// instructions of the CPU ([`crate::simd::widest`]) and proves every input value finite as
+/// it reads it (the caller need not read them before): an error if one is not, without
+/// saying which (the Python side looks for it then).
+pub fn map_lanes_into<const I: usize, const O: usize, F>(
+    samples: &Samples<'_, I>,
+    data: &mut [f64],
+    f: &F,
+) -> Result<(), CoreError>
 where
     F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O] + Sync,
 {
-    let mapped = map_blocks(
+    map_blocks_into(
+        data,
         samples.len(),
-        O,
         &|rows: Range<usize>, out: &mut [&mut [f64]]| {
-            crate::simd::widest(
+            let finite = crate::simd::widest(
                 #[inline(always)]
                 || lanes_block(samples, f, rows, out),
             );
-            Ok(())
+            if finite {
+                Ok(())
+            } else {
+                Err(CoreError::invalid("every argument", "must be finite"))
+            }
         },
-    );
-    mapped.unwrap_or_else(|_: CoreError| unreachable!("map_lanes' blocks do not fail"))
+    )
 }
 
 /// One block of [`map_lanes`]: the samples of `rows` through `f`, into `out` (the block's part
-/// of each output column).
+/// of each output column); whether every input value was finite (`x · 0` is 0 for a finite
+/// `x`, NaN for an infinity or a NaN).
 #[inline(always)]
 fn lanes_block<const I: usize, const O: usize, F>(
     samples: &Samples<'_, I>,
     f: &F,
     rows: Range<usize>,
     out: &mut [&mut [f64]],
-) where
+) -> bool
+where
     F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O],
 {
     let mut x = [[0.0; LANES]; I];
+    let mut zero = [0.0; LANES];
     for first in rows.clone().step_by(LANES) {
         let len = LANES.min(rows.end - first);
         samples.fill_lanes(first, len, &mut x);
+        for xk in &x {
+            for (z, v) in zero.iter_mut().zip(xk) {
+                *z += v * 0.0;
+            }
+        }
         let at = first - rows.start;
         for (column, y) in out.iter_mut().zip(f(&x)) {
             if len == LANES {
@@ -444,18 +476,18 @@ fn lanes_block<const I: usize, const O: usize, F>(
             }
         }
     }
+    zero.iter().all(|z| *z == 0.0)
 }
 
-/// The column-major `(N, O)` values of `n` samples, computed by `block(rows, out)` for
-/// contiguous blocks of rows (a multiple of [`LANES`] long but the last), `out` being the
-/// block's part of each of the `O` columns; the blocks run on the available cores.
-fn map_blocks<F>(n: usize, o: usize, block: &F) -> Result<Vec<f64>, CoreError>
+/// Fills `data`, the column-major values of `n` samples (`data.len() / n` columns of `n`), by
+/// `block(rows, out)` for contiguous blocks of rows (a multiple of [`LANES`] long but the
+/// last), `out` being the block's part of each column; the blocks run on the available cores.
+fn map_blocks_into<F>(data: &mut [f64], n: usize, block: &F) -> Result<(), CoreError>
 where
     F: Fn(Range<usize>, &mut [&mut [f64]]) -> Result<(), CoreError> + Sync,
 {
-    let mut data = vec![0.0; n * o];
-    if n == 0 || o == 0 {
-        return Ok(data);
+    if n == 0 || data.is_empty() {
+        return Ok(());
     }
     let size = n.div_ceil(thread_count(n)).next_multiple_of(LANES);
     let mut columns: Vec<&mut [f64]> = data.chunks_mut(n).collect();
@@ -478,8 +510,7 @@ where
             handles.into_iter().map(join_block).collect()
         })
     };
-    results.into_iter().collect::<Result<(), _>>()?;
-    Ok(data)
+    results.into_iter().collect()
 }
 
 /// The result of a block's thread; a panic in the closure (a bug, not an input error) is
@@ -515,33 +546,62 @@ pub fn map_rows<'py, const I: usize, const O: usize, F>(
 where
     F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
 {
-    map_columns::<I, O>(py, columns, |samples| map_samples(samples, &f))
-}
-
-/// [`map_rows`] with a kernel of [`LANES`] samples ([`map_lanes`]).
-pub fn map_rows_in_lanes<'py, const I: usize, const O: usize, F>(
-    py: Python<'py>,
-    columns: &[PyReadonlyArray2<'py, f64>],
-    f: F,
-) -> PyResult<Bound<'py, PyArray2<f64>>>
-where
-    F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O] + Sync,
-{
-    map_columns::<I, O>(py, columns, |samples| Ok(map_lanes(samples, &f)))
-}
-
-/// The `(N, O)` array of what `map` computes from the samples of `columns`, without the GIL.
-fn map_columns<'py, const I: usize, const O: usize>(
-    py: Python<'py>,
-    columns: &[PyReadonlyArray2<'py, f64>],
-    map: impl FnOnce(&Samples<'_, I>) -> Result<Vec<f64>, CoreError> + Send,
-) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
     let samples = Samples::<I>::new(&views)?;
-    let data = py.detach(|| map(&samples))?;
+    let data = py.detach(|| map_samples(&samples, &f))?;
     let out = Array2::from_shape_vec((samples.len(), O).f(), data)
         .map_err(|e| CoreError::invalid("result", format_args!("has a bad shape: {e}")))?;
     Ok(out.into_pyarray(py))
+}
+
+/// [`map_rows`] into `out`, an `(O, N)` C-contiguous float64 array the caller made
+/// (`numpy.empty`, whose memory is then written once, not zero-filled first), row `k` for
+/// output `k`.
+pub fn map_rows_into<'py, const I: usize, const O: usize, F>(
+    py: Python<'py>,
+    columns: &[PyReadonlyArray2<'py, f64>],
+    out: &mut PyReadwriteArray2<'py, f64>,
+    f: F,
+) -> PyResult<()>
+where
+    F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
+{
+    let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
+    let samples = Samples::<I>::new(&views)?;
+    let data = out_columns(out, O, samples.len())?;
+    Ok(py.detach(|| map_samples_into(&samples, data, &f))?)
+}
+
+/// [`map_rows_into`] with a kernel of [`LANES`] samples ([`map_lanes_into`]).
+pub fn map_rows_in_lanes_into<'py, const I: usize, const O: usize, F>(
+    py: Python<'py>,
+    columns: &[PyReadonlyArray2<'py, f64>],
+    out: &mut PyReadwriteArray2<'py, f64>,
+    f: F,
+) -> PyResult<()>
+where
+    F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O] + Sync,
+{
+    let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
+    let samples = Samples::<I>::new(&views)?;
+    let data = out_columns(out, O, samples.len())?;
+    Ok(py.detach(|| map_lanes_into(&samples, data, &f))?)
+}
+
+/// The values of `out` if it is a C-contiguous `(o, n)` array.
+fn out_columns<'a>(
+    out: &'a mut PyReadwriteArray2<'_, f64>,
+    o: usize,
+    n: usize,
+) -> Result<&'a mut [f64], CoreError> {
+    let shape = out.as_array().shape().to_vec();
+    match out.as_slice_mut() {
+        Ok(data) if shape == [o, n] => Ok(data),
+        _ => Err(CoreError::invalid(
+            "out",
+            format_args!("must be a C-contiguous ({o}, {n}) array, got shape {shape:?}"),
+        )),
+    }
 }
 
 /// N, the common number of rows of `views`, if they have `width` columns in all.

@@ -31,11 +31,12 @@ use accalign_core::vertical::{
     apparent_vertical_angle_small_rad, gamma_great_circle_mps2, gamma_mps2,
     gamma_second_order_mps2, max_tilt_rad, paper_eq1_angle_legacy_rad, tilt_ned,
 };
-use numpy::PyArray2;
+use numpy::{PyArray2, PyReadwriteArray2};
 use pyo3::prelude::*;
 
 use crate::convert::{
-    Columns, LANES, choice, ellipsoid_named, map_rows, map_rows_in_lanes, named, nav_state, vec3,
+    Columns, LANES, choice, ellipsoid_named, map_rows, map_rows_in_lanes_into, map_rows_into,
+    named, nav_state, vec3,
 };
 use crate::error::CoreError;
 
@@ -166,19 +167,24 @@ pub fn ned_to_paper<'py>(py: Python<'py>, columns: Columns<'py>) -> Out<'py> {
 }
 
 /// The paper's D terms (m/s²). Columns: `lat`, `h`, `v_N, v_E, v_D`, `a_N, a_E, a_D` →
-/// `D1, D2, D`.
+/// `D1, D2, D` into the rows of `out` (a C-contiguous `(3, N)` float64 array, e.g.
+/// `numpy.empty`). The exact model runs in lanes ([`lanes::d_exact`], within 2⁻⁵⁰ of the
+/// scalar path); every model refuses a value that is not finite, so that the Python side
+/// need not read the arguments first (`pack(..., finite=False)`).
 #[pyfunction]
 pub fn d_terms<'py>(
     py: Python<'py>,
     columns: Columns<'py>,
+    mut out: PyReadwriteArray2<'py, f64>,
     model: &str,
     ellipsoid: &str,
-) -> Out<'py> {
+) -> PyResult<()> {
     let (m, ell) = (parse_d_model("model", model)?, ellipsoid_named(ellipsoid)?);
     if m == DModel::Exact {
-        return map_rows_in_lanes(
+        return map_rows_in_lanes_into(
             py,
             &columns,
+            &mut out,
             #[inline(always)]
             |x: &[[f64; LANES]; 8]| {
                 let [lat_rad, h_m, vn, ve, vd, an, ae, ad] = *x;
@@ -193,7 +199,10 @@ pub fn d_terms<'py>(
             },
         );
     }
-    map_rows(py, &columns, |r: &[f64; 8]| {
+    map_rows_into(py, &columns, &mut out, |r: &[f64; 8]| {
+        if !r.iter().all(|x| x.is_finite()) {
+            return Err(CoreError::invalid("every argument", "must be finite"));
+        }
         let s = nav_state(r[0], r[1], &r[2..5], &r[5..8]);
         let d = DTerms::from_ned(&d_ned_of(ell, m, &s));
         Ok([d.d1_mps2, d.d2_mps2, d.d_mps2])

@@ -134,3 +134,75 @@ def test_d_terms_zero_at_rest_and_named_shape_errors():
     with pytest.raises(ValueError, match="d_model|model must be one of"):
         accalign.d_terms(0.1, 0.0, [1.0, 2.0, 0.0], model="flat")
 
+
+
+def _d_exact_numpy(lat, h, v, a):
+    """The exact D^n in NumPy (theory §6.3–6.4), with the scale of its terms per component
+    (every term by its absolute value), for comparisons that allow for rounding."""
+    A, F, W = 6_378_137.0, 1.0 / 298.257_223_563, 7.292_115e-5
+    e2 = F * (2.0 - F)
+    s, c = np.sin(lat), np.cos(lat)
+    n = A / np.sqrt(1.0 - e2 * s * s)
+    rm, rn = n * (1.0 - e2) / (1.0 - e2 * s * s) + h, n + h
+    earth = np.stack([2 * W * c, 0 * c, -2 * W * s], axis=-1)
+    transport = np.stack([v[:, 1] / rn, -v[:, 0] / rm, -v[:, 1] * np.tan(lat) / rn], axis=-1)
+    d = a + np.cross(earth + transport, v)
+    o = np.abs(earth) + np.abs(transport)
+    av = np.abs(v)
+    scale = np.abs(a) + np.stack(
+        [o[:, (k + 1) % 3] * av[:, (k + 2) % 3] + o[:, (k + 2) % 3] * av[:, (k + 1) % 3] for k in range(3)],
+        axis=-1,
+    )
+    return np.stack([d[:, 0], d[:, 1], -d[:, 2]], axis=-1), scale
+
+
+def _random_states(rng, n):
+    lat = rng.uniform(-np.pi / 2, np.pi / 2, n)
+    h = rng.uniform(-400.0, 20_000.0, n)
+    v = rng.uniform(-300.0, 300.0, (n, 3))
+    a = rng.uniform(-5.0, 5.0, (n, 3))
+    return lat, h, v, a
+
+
+@pytest.mark.parametrize("n", [*range(1, 20), 3 * 16_384 + 17])
+def test_exact_d_terms_in_lanes_for_every_length(n):
+    # Groups of eight samples, a padded last group, and blocks over two threads (≥ 2 · 16384).
+    lat, h, v, a = _random_states(np.random.default_rng(n), n)
+    d = accalign.d_terms(lat, h, v, a)
+    want, scale = _d_exact_numpy(lat, h, v, a)
+    got = np.stack([d.D1, d.D2, d.D], axis=-1)
+    # NumPy rounds differently again (np.tan, six divisions): a few ulp of the terms' scale.
+    assert np.max(np.abs(got - want) / scale) < 8 * 2.0**-52
+    # One sample at a time (each its own padded group) gives the same bits.
+    k = n // 2
+    one = accalign.d_terms(lat[k], h[k], v[k], a[k])
+    assert (float(one.D1), float(one.D2), float(one.D)) == (d.D1[k], d.D2[k], d.D[k])
+
+
+def test_exact_d_terms_beyond_the_lanes_latitude_range_and_non_finite_inputs():
+    # |φ| > 2.35 rad is not a latitude but is accepted; those groups take the scalar path.
+    lat = np.array([0.3, 2.5, -3.0, 0.1, 7.0, 0.2, 0.3, 0.4, 0.5])
+    v = np.tile([100.0, 50.0, 1.0], (9, 1))
+    d = accalign.d_terms(lat, 100.0, v)
+    for k in range(9):
+        single = accalign.d_terms(lat[k], 100.0, v[k], model="exact")
+        assert float(single.D) == d.D[k]
+    want, scale = _d_exact_numpy(lat, np.full(9, 100.0), v, np.zeros((9, 3)))
+    assert np.max(np.abs(np.stack([d.D1, d.D2, d.D], -1) - want) / scale) < 8 * 2.0**-52
+    # The native loop proves the inputs finite; the error still names the argument and element.
+    for model in ("exact", "harlan"):
+        big = np.zeros((40, 3))
+        big[37, 2] = np.inf
+        with pytest.raises(ValueError, match=r"a_ned must be finite, got a_ned\[\(37, 2\)\] = .*inf"):
+            accalign.d_terms(np.zeros(40), 0.0, np.ones(3), big, model=model)
+        with pytest.raises(ValueError, match=r"h must be finite, got h\[3\] = .*nan"):
+            accalign.d_terms(0.1, [0.0, 1.0, 2.0, np.nan], np.ones(3), model=model)
+    # Huge but finite values are not refused (the check is x·0, which does not overflow), and
+    # a height beyond 1e9 m takes the scalar path (the lanes' divisor would overflow).
+    v = np.array([[100.0, 50.0, 1.0]] * 9)
+    h = np.array([0.0, 1e300, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 5e8])
+    d = accalign.d_terms(0.1, h, v)
+    want, scale = _d_exact_numpy(np.full(9, 0.1), h, v, np.zeros((9, 3)))
+    assert np.max(np.abs(np.stack([d.D1, d.D2, d.D], -1) - want) / scale) < 8 * 2.0**-52
+    with np.errstate(over="ignore", invalid="ignore"):
+        assert accalign.d_terms(0.1, 0.0, [1e300, 1e300, 1e300]).D1.dtype == np.float64

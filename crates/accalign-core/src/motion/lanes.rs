@@ -3,17 +3,24 @@
 //! [`NavLanes`], evaluated without branches so that the compiler keeps the lanes in SIMD
 //! registers, `sin φ`/`cos φ` included ([`sin_cos_lanes`]).
 //!
-//! The arithmetic is [`d_exact`]'s, operation for operation; only `sin φ` and `cos φ` may
-//! round differently in their last bit, which bounds the difference to the scalar path (see
-//! [`d_exact`](self::d_exact)).
+//! The formulas are [`d_exact`](crate::motion::d_exact)'s; the evaluation differs in two
+//! ways, which bound the difference to the scalar path (see [`d_exact`](self::d_exact)):
+//! `sin φ` and `cos φ` may round differently in their last bit, and the six divisions of the
+//! scalar path are two here (`1/√w²`, and `1/((M + h)(N + h) cos φ)` for `1/(M + h)`,
+//! `1/(N + h)` and `tan φ`), each reciprocal then a few roundings away from the quotient.
 
 use crate::earth::Ellipsoid;
 use crate::frames::Vector;
-use crate::math::{sin_cos_lanes, sqrt};
+use crate::math::{abs, sin_cos_lanes, sqrt};
 use crate::motion::NavState;
 
 /// Samples per call of [`d_exact`](self::d_exact): eight, two 256-bit registers per quantity.
 pub const LANES: usize = 8;
+
+/// Largest `|h|` (m) that [`d_exact`](self::d_exact) evaluates in lanes, far above any
+/// vehicle: the product `(M + h)(N + h) cos φ` it divides by must not overflow (as it would
+/// from 10¹⁵⁴ m).
+pub const MAX_HEIGHT_M: f64 = 1e9;
 
 /// The navigation states of [`LANES`] samples, one array per quantity (what
 /// [`NavState`] holds for one sample; the longitude is not needed).
@@ -47,14 +54,21 @@ impl NavLanes {
 /// component N, E, D.
 ///
 /// With every `|φ| ≤` [`SIN_COS_LANES_MAX_RAD`](crate::math::SIN_COS_LANES_MAX_RAD) the
-/// lanes are evaluated together; the result differs from the scalar path only through the
-/// last bit of `sin φ`, `cos φ`. Measured on 10⁶ random states (tests/d_terms.rs): each
-/// component within 2⁻⁵⁰ ≈ 8.9·10⁻¹⁶ of the scale of its terms, `|a_i| + |ω_j v_k| +
-/// |ω_k v_j|` (a relative bound on the component itself cannot hold where the terms cancel).
-/// Otherwise (a latitude out of that range, or not finite) every lane takes the scalar path.
+/// lanes are evaluated together (module doc). Measured on 10⁶ random states (`|φ| ≤ π/2`,
+/// h to 20 km, speeds to 300 m/s; tests/d_terms.rs): each component within 2⁻⁵⁰ ≈
+/// 8.9·10⁻¹⁶ of the scale of its terms, `|a_c| + (|2Ω_j| + |ω_j|)|v_m| + (|2Ω_m| +
+/// |ω_m|)|v_j|` (largest 7.1·10⁻¹⁶; a bound relative to the component itself cannot hold
+/// where its terms cancel, for any two evaluations that round differently), and 98.6 % of
+/// the components equal to the bit. Otherwise (a latitude out of that range, or not finite)
+/// every lane takes the scalar path, as it does for a height beyond [`MAX_HEIGHT_M`].
 #[inline(always)]
 pub fn d_exact(ell: &Ellipsoid, s: &NavLanes) -> [[f64; LANES]; 3] {
-    let Some((sin_lat, cos_lat)) = sin_cos_lanes(&s.lat_rad) else {
+    let heights_ok = s
+        .h_m
+        .iter()
+        .fold(true, |ok, h| ok & (abs(*h) <= MAX_HEIGHT_M));
+    let sines = sin_cos_lanes(&s.lat_rad).filter(|_| heights_ok);
+    let Some((sin_lat, cos_lat)) = sines else {
         let d: [_; LANES] = core::array::from_fn(|i| crate::motion::d_exact(ell, &s.state(i)));
         return [0, 1, 2].map(|k| d.map(|d| d.to_array()[k]));
     };
@@ -64,8 +78,7 @@ pub fn d_exact(ell: &Ellipsoid, s: &NavLanes) -> [[f64; LANES]; 3] {
     for i in 0..LANES {
         let (sl, cl, h) = (sin_lat[i], cos_lat[i], s.h_m[i]);
         // N = a/√w², M = N (1 − e²)/w², with one division for 1/√w².
-        let w2 = 1.0 - e2 * sl * sl;
-        let inv_w = 1.0 / sqrt(w2);
+        let inv_w = 1.0 / sqrt(1.0 - e2 * sl * sl);
         let n = a_m * inv_w;
         let (rm, rn) = (n * (1.0 - e2) * inv_w * inv_w + h, n + h);
         // 1/(M + h), 1/(N + h) and tan φ from one division.

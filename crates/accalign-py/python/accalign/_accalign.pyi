@@ -111,9 +111,10 @@ def paper_to_ned(columns: _Cols) -> _F64:
 def ned_to_paper(columns: _Cols) -> _F64:
     """Columns ``v_ned`` (3), ``a_ned`` (3) → ``V, k, hdot, Vdot, kdot, hddot``."""
 
-def d_terms(columns: _Cols, model: str, ellipsoid: str) -> _F64:
-    """Columns ``lat``, ``h``, ``v_ned`` (3), ``a_ned`` (3) → ``D1, D2, D`` (m/s²).
-    ``model``: "exact" | "harlan" | "paper_spherical" | "paper_geocentric"."""
+def d_terms(columns: _Cols, out: _F64, model: str, ellipsoid: str) -> None:
+    """Columns ``lat``, ``h``, ``v_ned`` (3), ``a_ned`` (3) → ``D1, D2, D`` (m/s²) into the rows
+    of ``out``, a C-contiguous (3, N) float64 array. ``model``: "exact" | "harlan" |
+    "paper_spherical" | "paper_geocentric". ``ValueError`` for a value that is not finite."""
 
 def eotvos(columns: _Cols, model: str, ellipsoid: str) -> _F64:
     """Columns ``lat``, ``h``, ``v_ned`` (3), ``radius`` (m, "classic" only) → E (m/s²).

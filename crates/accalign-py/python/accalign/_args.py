@@ -13,11 +13,11 @@ the native functions of ``accalign._accalign`` take (a list of them, in order).
 from __future__ import annotations
 
 import math
-from typing import Any, List, Sequence, Tuple
+from typing import Any, Callable, List, Sequence, Tuple
 
 import numpy as np
 
-__all__ = ["Packed", "pack", "as_real", "check_choice"]
+__all__ = ["Packed", "pack", "pack_and_call", "as_real", "check_choice"]
 
 Spec = Tuple[str, Any, Tuple[int, ...]]
 
@@ -30,12 +30,15 @@ def _shape_text(core: tuple[int, ...]) -> str:
     return f"shape {single} or (N, {inner})"
 
 
-def as_real(name: str, value: Any, core: tuple[int, ...] = ()) -> np.ndarray:
+def as_real(
+    name: str, value: Any, core: tuple[int, ...] = (), *, finite: bool = True
+) -> np.ndarray:
     """``value`` as a float64 array whose trailing shape is ``core``.
 
     Raises ``TypeError`` (naming ``name``) unless ``value`` is a real number or an array of
     them (integer or floating dtypes that convert to float64 without loss of kind; not bool,
-    complex, str, object), and ``ValueError`` for a wrong trailing shape or a non-finite value.
+    complex, str, object), and ``ValueError`` for a wrong trailing shape or (unless
+    ``finite`` is false) a non-finite value.
     """
     try:
         a = np.asarray(value)
@@ -52,6 +55,8 @@ def as_real(name: str, value: Any, core: tuple[int, ...] = ()) -> np.ndarray:
     n = len(core)
     if a.ndim < n or a.shape[a.ndim - n :] != tuple(core):
         raise ValueError(f"{name} must have {_shape_text(core)}, got shape {a.shape}")
+    if not finite:
+        return a
     # A finite sum proves every element finite (a NaN or an infinity makes it NaN or
     # infinite) without a boolean array per argument; only otherwise (a non-finite element,
     # or finite ones whose sum overflows) look element-wise.
@@ -101,9 +106,12 @@ class Packed:
         return np.ascontiguousarray(out[:, start : start + width]).reshape(self.shape + (width,))
 
 
-def pack(*specs: Spec) -> Packed:
-    """Checks, broadcasts and packs ``(name, value, core_shape)`` arguments (module doc)."""
-    arrays = [(name, as_real(name, value, core), core) for name, value, core in specs]
+def pack(*specs: Spec, finite: bool = True) -> Packed:
+    """Checks, broadcasts and packs ``(name, value, core_shape)`` arguments (module doc);
+    ``finite=False`` leaves out the finiteness check (see :func:`pack_and_call`)."""
+    arrays = [
+        (name, as_real(name, value, core, finite=finite), core) for name, value, core in specs
+    ]
     leading = [a.shape[: a.ndim - len(core)] for _, a, core in arrays]
     try:
         shape = tuple(np.broadcast_shapes(*leading))
@@ -118,3 +126,17 @@ def pack(*specs: Spec) -> Packed:
         for _, a, core in arrays
     ]
     return Packed(columns, shape)
+
+
+def pack_and_call(specs: Sequence[Spec], call: Callable[[List[np.ndarray]], Any]) -> Tuple[Packed, Any]:
+    """``pack(*specs)`` and ``call(columns)``, for a native function that refuses a value that
+    is not finite by itself (``d_terms``): the arguments are then read once, by the native
+    loop, instead of once more here for the check. Only when the native call raises
+    ``ValueError`` are they checked here, so that the error names the argument and the element
+    as :func:`as_real` does; any other ``ValueError`` is passed on."""
+    p = pack(*specs, finite=False)
+    try:
+        return p, call(p.columns)
+    except ValueError:
+        pack(*specs)
+        raise

@@ -4,12 +4,12 @@ specific force (core module ``motion``; theory §5, §6; conventions §1)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping, NamedTuple, Optional, Tuple, Union
+from typing import Any, List, Mapping, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
 
 from . import _accalign as _native
-from ._args import pack
+from ._args import pack, pack_and_call
 from ._gravity import radii
 
 __all__ = [
@@ -197,8 +197,15 @@ def d_terms(
     DTerms
         ``(D1, D2, D)`` (m/s²), each of the broadcast sample shape. Zero at rest.
     """
-    p = pack(("lat", lat, ()), ("h", h, ()), ("v_ned", v_ned, (3,)), ("a_ned", a_ned, (3,)))
-    out = _native.d_terms(p.columns, model, ellipsoid)
+    specs = (("lat", lat, ()), ("h", h, ()), ("v_ned", v_ned, (3,)), ("a_ned", a_ned, (3,)))
+
+    def native(columns: List[np.ndarray]) -> np.ndarray:
+        # Written once by the native loop: no zero fill first (np.empty, not np.zeros).
+        out = np.empty((3, columns[0].shape[0]))
+        _native.d_terms(columns, out, model, ellipsoid)
+        return out.T
+
+    p, out = pack_and_call(specs, native)
     return DTerms(p.scalar(out, 0), p.scalar(out, 1), p.scalar(out, 2))
 
 
