@@ -84,23 +84,32 @@ def main() -> None:
         _native.d_terms(columns, out, "exact", "WGS84")
         return out
 
+    # The memory floor of any implementation, on one core: read the 64 bytes of input of
+    # every sample once and write its 24 bytes of result into a fresh array.
+    def memory_floor():
+        out = np.empty((3, n))
+        out.fill(0.0)
+        return lat.sum() + h.sum() + v.sum() + a.sum(), out
+
+    n = args.samples
     native()  # warm up (page in, first-call costs)
     numpy_impl()
-    t_native, t_numpy, t_core, ratios = [], [], [], []
+    t_native, t_numpy, t_core, t_floor, ratios = [], [], [], [], []
     for _ in range(args.rounds):
         tn, d_native = timed(native)
         tp, d_np = timed(numpy_impl)
         tc, _ = timed(native_core)
+        tf, _ = timed(memory_floor)
         t_native.append(tn)
         t_numpy.append(tp)
         t_core.append(tc)
+        t_floor.append(tf)
         ratios.append(tp / tn)
     worst = max(
         float(np.max(np.abs(np.asarray(x) - y)))
         for x, y in zip((d_native.D1, d_native.D2, d_native.D), d_np)
     )
     assert worst < 1e-12, f"native and NumPy differ by {worst:e} m/s²"
-    n = args.samples
     tn, tp = statistics.median(t_native), statistics.median(t_numpy)
     print(
         f"RESULT py.d_terms samples={n} rounds={args.rounds} "
@@ -112,6 +121,11 @@ def main() -> None:
     print(
         f"RESULT py.d_terms_native_only native_s={tc:.4f} "
         f"ns_per_sample={tc / n * 1e9:.1f} wrapper_share={(tn - tc) / tn:.2f}"
+    )
+    tf = statistics.median(t_floor)
+    print(
+        f"RESULT py.d_terms_memory_floor floor_s={tf:.4f} "
+        f"native_over_floor={tn / tf:.2f} numpy_over_floor={tp / tf:.2f}"
     )
 
 

@@ -263,9 +263,17 @@ impl Source<'_> {
                 } else if let ([x0, x1, x2], Ok(b)) =
                     (&mut *x, <&[f64; 3 * LANES]>::try_from(block))
                 {
-                    *x0 = core::array::from_fn(|l| b[3 * l]);
-                    *x1 = core::array::from_fn(|l| b[3 * l + 1]);
-                    *x2 = core::array::from_fn(|l| b[3 * l + 2]);
+                    // Four samples (three 4-value loads) at a time: the compiler shuffles
+                    // registers instead of moving values one by one.
+                    for h in 0..LANES / 4 {
+                        let q = |k: usize| -> [f64; 4] {
+                            core::array::from_fn(|i| b[12 * h + 4 * k + i])
+                        };
+                        let (c0, c1, c2) = (q(0), q(1), q(2));
+                        x0[4 * h..4 * h + 4].copy_from_slice(&[c0[0], c0[3], c1[2], c2[1]]);
+                        x1[4 * h..4 * h + 4].copy_from_slice(&[c0[1], c1[0], c1[3], c2[2]]);
+                        x2[4 * h..4 * h + 4].copy_from_slice(&[c0[2], c1[1], c2[0], c2[3]]);
+                    }
                 } else {
                     for (c, xc) in x.iter_mut().enumerate() {
                         *xc = core::array::from_fn(|l| block[l * width + c]);
