@@ -9,7 +9,7 @@
 //! | [`frames`] | frame-typed vectors and rotations (NED, ENU, body FRD, FLU, ECEF) | conventions §1 |
 //! | [`earth`] | WGS-84 / GRS80, radii M and N, geocentric radius and latitude, ξ | §0, §5.3, §6.1 |
 //! | [`gravity`] | Somigliana, closed-form normal gravity at height, eqs. (8), (9), g^n | §6.2, §6.2a |
-//! | [`motion`] | navigation state, paper parameters, D^n exact / Harlan / spherical / geocentric, Eötvös, f^n | §5, §6 |
+//! | [`motion`] | navigation state, paper parameters, D^n exact / Harlan / spherical / geocentric, Eötvös, f^n; the exact D^n of eight samples at once ([`motion::lanes`]) | §5, §6 |
 //! | [`sensitivity`] | analytic ∂D/∂p, ∂D1/∂p, ∂D2/∂p | §8 |
 //! | [`budget`] | allowed-error allocation (§8), triad direction error σ(γ) (§4) | §4, §8 |
 //! | [`sensor`] | single-axis model, triad error model | §1, conventions §3 |

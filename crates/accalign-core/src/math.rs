@@ -1,4 +1,5 @@
-//! Scalar float functions that work with `std` and without it (nalgebra's `libm` backend).
+//! Scalar float functions that work with `std` and without it (nalgebra's `libm` backend), and
+//! `sin`/`cos` of several values at once for SIMD registers ([`sin_cos_lanes`]).
 
 use nalgebra::{ComplexField, RealField};
 

@@ -7,7 +7,10 @@
 //! function. [`map_rows`] gathers the `I` values of each sample ([`Samples`]: contiguous and
 //! broadcast arguments are read as plain slices) and turns them into `O` output values with a
 //! closure that builds core types and delegates to the core, on every core for large inputs
-//! ([`map_samples`]), into one preallocated column-major result.
+//! ([`map_samples`]), into one preallocated column-major result. A kernel that takes eight
+//! samples at once (`d_terms`, [`map_rows_in_lanes_into`]) gets them side by side
+//! ([`map_lanes_into`]), in a loop compiled for the widest SIMD of the CPU, and writes into an
+//! array the caller made.
 
 use accalign_core::compensate::Compensator;
 use accalign_core::frames::{Body, Ned, Rotation, Vector};
