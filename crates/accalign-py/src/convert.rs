@@ -658,6 +658,40 @@ mod tests {
         map_samples(&Samples::<I>::new(views)?, &f)
     }
 
+    /// Arguments of widths 1, 2 and 3, contiguous, broadcast and strided, over two full
+    /// groups of lanes and a short one: the lanes see exactly the samples the rows see.
+    #[test]
+    fn lanes_see_the_samples_that_rows_see_and_refuse_what_is_not_finite() {
+        let n = 2 * LANES + 5;
+        let a = Array2::from_shape_fn((n, 1), |(i, _)| i as f64);
+        let b = Array2::from_shape_fn((n, 2), |(i, j)| (10 * i + j) as f64 + 0.5);
+        let mut c = Array2::from_shape_fn((n, 3), |(i, j)| (100 * i + j) as f64 + 0.25);
+        let one = array![[7.0, 8.0]];
+        let wide = Array2::from_shape_fn((n, 6), |(i, j)| (6 * i + j) as f64);
+        let every_other = wide.slice_axis(Axis(1), Slice::new(0, None, 2));
+        let rows = |views: &[ArrayView2<'_, f64>]| {
+            map_samples(&Samples::<11>::new(views)?, &|r: &[f64; 11]| Ok(*r))
+        };
+        let lanes = |views: &[ArrayView2<'_, f64>]| {
+            let mut data = vec![0.0; 11 * n];
+            map_lanes_into(
+                &Samples::<11>::new(views)?,
+                &mut data,
+                &|x: &[[f64; LANES]; 11]| *x,
+            )
+            .map(|()| data)
+        };
+        let broadcast = one.broadcast((n, 2)).unwrap();
+        let views = [a.view(), b.view(), c.view(), broadcast, every_other];
+        assert_eq!(lanes(&views).unwrap(), rows(&views).unwrap());
+        c[[n - 2, 1]] = f64::INFINITY;
+        let views = [a.view(), b.view(), c.view(), broadcast, every_other];
+        assert_eq!(
+            lanes(&views).unwrap_err().0,
+            "every argument must be finite"
+        );
+    }
+
     #[test]
     fn samples_join_columns_of_any_strides_and_name_the_failing_sample() {
         let a = array![[1.0], [3.0], [5.0]];
