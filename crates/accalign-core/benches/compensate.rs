@@ -13,7 +13,9 @@
 //! (floor, path, floor, path, …, so that a busy machine slows both alike) and prints the median
 //! ns per sample and the median ratio to the floor as `RESULT` lines, read by `bench/run.sh`.
 //! `ACCALIGN_BENCH_ROUNDS` sets the rounds (default 15); `ACCALIGN_BENCH_SUMMARY_ONLY=1`
-//! skips criterion.
+//! skips criterion. Beside them, the exact motion term alone: `d_exact` one sample at a time
+//! and `motion::lanes::d_exact` eight at a time (baseline SSE2 build, and AVX2 where the CPU
+//! has it, chosen at run time), with the lanes' speed-up over the scalar.
 #![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::hint::black_box;
@@ -23,6 +25,7 @@ use std::time::{Duration, Instant};
 use accalign_core::compensate::{Compensated, Compensator};
 use accalign_core::frames::{Body, Ned, RollPitchYaw, Rotation, Vector};
 use accalign_core::gravity::{GravityCache, GravityModel, normal_gravity_mps2};
+use accalign_core::motion::lanes::{self, LANES, NavLanes};
 use accalign_core::motion::{NavState, PaperMotion, d_exact};
 use accalign_core::{Ellipsoid, WGS84};
 use criterion::{Criterion, Throughput};
@@ -195,6 +198,11 @@ fn cases(n: usize) -> Vec<Case> {
     let full = || vec![Compensated::default(); n];
     let min = || vec![MinimalOut::default(); n];
     let case = |name, run: Box<dyn FnMut()>| Case { name, run };
+    let mut d1 = vec![[0.0; 3]; n];
+    let mut d2 = vec![[[0.0; LANES]; 3]; n / LANES];
+    let mut d3 = d2.clone();
+    let (i8, l1) = (inp.clone(), Rc::<[NavLanes]>::from(in_lanes(&inp)));
+    let l2 = l1.clone();
     let (i1, i2, i3, i4, i5, i6, i7) = (
         inp.clone(),
         inp.clone(),
@@ -240,7 +248,65 @@ fn cases(n: usize) -> Vec<Case> {
             "gravity_only",
             Box::new(move || gravity_only(&ell, black_box(&i7), black_box(&mut g1))),
         ),
+        case(
+            "d_exact",
+            Box::new(move || d_scalar(&ell, black_box(&i8), black_box(&mut d1))),
+        ),
+        case(
+            "d_exact_lanes",
+            Box::new(move || d_lanes(&ell, black_box(&l1), black_box(&mut d2))),
+        ),
+        case(
+            "d_exact_lanes_avx2",
+            Box::new(move || d_lanes_widest(&ell, black_box(&l2), black_box(&mut d3))),
+        ),
     ]
+}
+
+/// The samples' navigation states eight at a time (`n` is a multiple of [`LANES`]).
+fn in_lanes(inp: &[Input]) -> Vec<NavLanes> {
+    inp.chunks_exact(LANES)
+        .map(|g| {
+            let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|l| f(&g[l].state));
+            NavLanes {
+                lat_rad: column(&|s| s.lat_rad),
+                h_m: column(&|s| s.h_m),
+                v_ned_mps: [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k])),
+                a_ned_mps2: [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k])),
+            }
+        })
+        .collect()
+}
+
+/// `d_exact` of every sample, one at a time.
+fn d_scalar(ell: &Ellipsoid, inp: &[Input], out: &mut [[f64; 3]]) {
+    for (o, i) in out.iter_mut().zip(inp) {
+        *o = d_exact(ell, &i.state).to_array();
+    }
+}
+
+/// `lanes::d_exact` of every group of eight samples (baseline x86-64 build: SSE2, two lanes
+/// per register).
+#[inline(always)]
+fn d_lanes(ell: &Ellipsoid, inp: &[NavLanes], out: &mut [[[f64; LANES]; 3]]) {
+    for (o, l) in out.iter_mut().zip(inp) {
+        *o = lanes::d_exact(ell, l);
+    }
+}
+
+/// [`d_lanes`] compiled with AVX2 (four lanes per register) when the CPU has it, as the
+/// Python module's `simd::widest` runs it; the baseline build otherwise.
+fn d_lanes_widest(ell: &Ellipsoid, inp: &[NavLanes], out: &mut [[[f64; LANES]; 3]]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::is_x86_feature_detected!("avx2") {
+        #[target_feature(enable = "avx2")]
+        fn avx2(ell: &Ellipsoid, inp: &[NavLanes], out: &mut [[[f64; LANES]; 3]]) {
+            d_lanes(ell, inp, out);
+        }
+        // SAFETY: the CPU has AVX2, checked just above.
+        return unsafe { avx2(ell, inp, out) };
+    }
+    d_lanes(ell, inp, out);
 }
 
 fn criterion_benches(c: &mut Criterion) {
@@ -298,7 +364,14 @@ fn summary(rounds: usize) {
                 fm
             };
             let med = median(&mut ns[k].clone());
-            if c.name.starts_with("floor") || c.name == "gravity_only" {
+            if c.name.starts_with("d_exact_lanes") {
+                println!(
+                    "RESULT core.{label}.{} ns_per_sample={med:.2} speedup_over_scalar={:.2}",
+                    c.name,
+                    ratio(idx("d_exact"), k)
+                );
+            } else if c.name.starts_with("floor") || c.name == "gravity_only" || c.name == "d_exact"
+            {
                 println!("RESULT core.{label}.{} ns_per_sample={med:.2}", c.name);
             } else {
                 println!(

@@ -3,8 +3,9 @@
 //!
 //! A wheel is built for the baseline x86-64 (SSE2: two `f64` per register). On a CPU with
 //! AVX2 the same loop, compiled a second time with AVX2 enabled, evaluates four per register:
-//! the lanes kernel of `d_terms` (accalign-core `motion::lanes`) takes 8.1 ns per sample
-//! instead of 18 ns on one core (EPYC, BENCHMARKS.md).
+//! the lanes kernel of `d_terms` (accalign-core `motion::lanes`) takes 7.3 ns per sample
+//! instead of 14.2 ns on one core, in cache (the core bench's `d_exact_lanes_avx2` and
+//! `d_exact_lanes`, AMD EPYC; BENCHMARKS.md).
 
 #![allow(unsafe_code)]
 
