@@ -266,15 +266,7 @@ fn cases(n: usize) -> Vec<Case> {
 /// The samples' navigation states eight at a time (`n` is a multiple of [`LANES`]).
 fn in_lanes(inp: &[Input]) -> Vec<NavLanes> {
     inp.chunks_exact(LANES)
-        .map(|g| {
-            let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|l| f(&g[l].state));
-            NavLanes {
-                lat_rad: column(&|s| s.lat_rad),
-                h_m: column(&|s| s.h_m),
-                v_ned_mps: [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k])),
-                a_ned_mps2: [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k])),
-            }
-        })
+        .map(|g| NavLanes::from_states(&core::array::from_fn(|l| g[l].state)))
         .collect()
 }
 

@@ -45,14 +45,9 @@ fn in_lanes(states: &[NavState]) -> Vec<NavLanes> {
     states
         .chunks(lanes::LANES)
         .map(|chunk| {
-            let s = |i: usize| chunk.get(i).unwrap_or(&chunk[0]);
-            let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|i| f(s(i)));
-            NavLanes {
-                lat_rad: column(&|s| s.lat_rad),
-                h_m: column(&|s| s.h_m),
-                v_ned_mps: [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k])),
-                a_ned_mps2: [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k])),
-            }
+            NavLanes::from_states(&core::array::from_fn(|i| {
+                *chunk.get(i).unwrap_or(&chunk[0])
+            }))
         })
         .collect()
 }

@@ -37,6 +37,17 @@ pub struct NavLanes {
 }
 
 impl NavLanes {
+    /// The states of `states` side by side (their longitudes are not kept).
+    pub fn from_states(states: &[NavState; LANES]) -> Self {
+        let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|i| f(&states[i]));
+        Self {
+            lat_rad: column(&|s| s.lat_rad),
+            h_m: column(&|s| s.h_m),
+            v_ned_mps: [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k])),
+            a_ned_mps2: [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k])),
+        }
+    }
+
     /// Sample `i` (< [`LANES`]) as a [`NavState`] (longitude 0).
     pub fn state(&self, i: usize) -> NavState {
         let [v, a] = [&self.v_ned_mps, &self.a_ned_mps2].map(|x| [x[0][i], x[1][i], x[2][i]]);
