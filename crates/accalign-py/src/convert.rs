@@ -577,10 +577,9 @@ pub fn map_rows_into<'py, const I: usize, const O: usize, F>(
 where
     F: Fn(&[f64; I]) -> Result<[f64; O], CoreError> + Sync,
 {
-    let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
-    let samples = Samples::<I>::new(&views)?;
-    let data = out_columns(out, O, samples.len())?;
-    Ok(py.detach(|| map_samples_into(&samples, data, &f))?)
+    map_into::<I>(py, columns, out, O, |samples, data| {
+        map_samples_into(samples, data, &f)
+    })
 }
 
 /// [`map_rows_into`] with a kernel of [`LANES`] samples ([`map_lanes_into`]).
@@ -593,10 +592,24 @@ pub fn map_rows_in_lanes_into<'py, const I: usize, const O: usize, F>(
 where
     F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O] + Sync,
 {
+    map_into::<I>(py, columns, out, O, |samples, data| {
+        map_lanes_into(samples, data, &f)
+    })
+}
+
+/// The samples of `columns` and the values of `out` (checked by [`out_columns`] to be `o`
+/// rows of N) handed to `map` without the GIL.
+fn map_into<'py, const I: usize>(
+    py: Python<'py>,
+    columns: &[PyReadonlyArray2<'py, f64>],
+    out: &mut PyReadwriteArray2<'py, f64>,
+    o: usize,
+    map: impl FnOnce(&Samples<'_, I>, &mut [f64]) -> Result<(), CoreError> + Send,
+) -> PyResult<()> {
     let views: Vec<ArrayView2<'_, f64>> = columns.iter().map(|c| c.as_array()).collect();
     let samples = Samples::<I>::new(&views)?;
-    let data = out_columns(out, O, samples.len())?;
-    Ok(py.detach(|| map_lanes_into(&samples, data, &f))?)
+    let data = out_columns(out, o, samples.len())?;
+    Ok(py.detach(|| map(&samples, data))?)
 }
 
 /// The values of `out` if it is a C-contiguous `(o, n)` array.
