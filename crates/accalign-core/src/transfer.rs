@@ -628,19 +628,34 @@ impl TransferAccumulator {
     }
 }
 
+/// One grid cell of a [`LagCorrelator`] series: the sum and count of its values, and their
+/// mean as of the last time the cell was closed (NaN before, or without values).
 #[derive(Clone, Copy, Debug)]
 struct Cell {
     cell: i64,
     sum: f64,
     n: u32,
+    mean: f64,
 }
 
 impl Cell {
-    const EMPTY: Self = Self {
-        cell: i64::MIN,
-        sum: 0.0,
-        n: 0,
-    };
+    const EMPTY: Self = Self::new(i64::MIN);
+
+    const fn new(cell: i64) -> Self {
+        Self {
+            cell,
+            sum: 0.0,
+            n: 0,
+            mean: f64::NAN,
+        }
+    }
+
+    /// Takes the mean of what the cell holds (NaN when it holds nothing).
+    fn close(&mut self) {
+        if self.n > 0 {
+            self.mean = self.sum / f64::from(self.n);
+        }
+    }
 }
 
 /// Coarse time offset by cross-correlation of two rate magnitudes on a common grid (theory
@@ -677,9 +692,21 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
         cell.rem_euclid(CELLS as i64) as usize
     }
 
+    /// The mean of `cell` of `series`, when the ring still holds it and it has values (the
+    /// cell must have been closed since its last value).
     fn value(&self, series: usize, cell: i64) -> Option<f64> {
         let c = &self.series[series][Self::slot(cell)];
-        (c.cell == cell && c.n > 0).then(|| c.sum / f64::from(c.n))
+        (c.cell == cell && c.n > 0).then_some(c.mean)
+    }
+
+    /// Closes the newest cell of each series, so that [`Self::value`] sees all of it.
+    fn close_newest(&mut self) {
+        for (series, &newest) in self.series.iter_mut().zip(&self.newest) {
+            let c = &mut series[Self::slot(newest)];
+            if c.cell == newest {
+                c.close();
+            }
+        }
     }
 
     /// Adds a value of series `a` (`series` 0) or `b` (1) at time `t_s` (s); values older than
@@ -694,12 +721,12 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
             return;
         }
         if cell > self.newest[series] {
+            let previous = &mut self.series[series][Self::slot(self.newest[series])];
+            if previous.cell == self.newest[series] {
+                previous.close();
+            }
             self.newest[series] = cell;
-            self.series[series][Self::slot(cell)] = Cell {
-                cell,
-                sum: 0.0,
-                n: 0,
-            };
+            self.series[series][Self::slot(cell)] = Cell::new(cell);
             let complete = self.newest[0].min(self.newest[1]).saturating_sub(1);
             self.finish_through(complete.saturating_sub(self.lags));
         }
@@ -708,20 +735,26 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
         c.n += 1;
     }
 
-    /// Correlates every cell `k ≤ last` of `a` (not yet done) with its lagged partners in `b`.
+    /// Correlates every cell `k ≤ last` of `a` (not yet done) with its lagged partners in `b`
+    /// (every cell it reads is closed: `last` lies `lags` cells before the newest of both).
     fn finish_through(&mut self, last: i64) {
         let start = self
             .done_through
             .saturating_add(1)
             .max(last.saturating_sub(CELLS as i64));
+        let n_lags = (2 * self.lags + 1) as usize;
         for k in start..=last {
-            if let Some(a) = self.value(0, k) {
-                for l in 0..=2 * self.lags {
-                    if let Some(b) = self.value(1, k - l + self.lags) {
-                        let s = &mut self.sums[l as usize];
-                        for (acc, v) in s.iter_mut().zip([a * b, a, b, a * a, b * b, 1.0]) {
-                            *acc += v;
-                        }
+            let Some(a) = self.value(0, k) else {
+                continue;
+            };
+            let newest_partner = k + self.lags;
+            for (l, s) in (0i64..).zip(&mut self.sums[..n_lags]) {
+                let partner = newest_partner - l;
+                let c = &self.series[1][Self::slot(partner)];
+                if c.cell == partner && c.n > 0 {
+                    let b = c.mean;
+                    for (acc, v) in s.iter_mut().zip([a * b, a, b, a * a, b * b, 1.0]) {
+                        *acc += v;
                     }
                 }
             }
@@ -732,6 +765,7 @@ impl<const CELLS: usize> LagCorrelator<CELLS> {
     /// The lag `τ` (s) at which `a(t)` best matches `b(t − τ)` (`a` late by τ), refined by a
     /// parabola through the peak of the correlation coefficient.
     pub fn best_lag(&mut self) -> LagPeak {
+        self.close_newest();
         let newest = self.newest[0].min(self.newest[1]);
         self.finish_through(newest.saturating_sub(self.lags));
         let n_lags = (2 * self.lags + 1) as usize;

@@ -241,3 +241,98 @@ fn lag_correlator_finds_a_known_delay() {
     }
     assert!(matches!(far.best_lag(), LagPeak::AtEdge(l) if (l - 0.05).abs() < 1e-12));
 }
+
+/// The correlation of [`LagCorrelator`] computed the plain way: every cell's mean kept, each
+/// lag's sums over all cells of `a` in time order, the same peak rule.
+fn naive_best_lag(samples: &[(usize, f64, f64)], cell_s: f64, lags: i64) -> LagPeak {
+    use std::collections::BTreeMap;
+    let mut cells: [BTreeMap<i64, (f64, u32)>; 2] = Default::default();
+    let mut newest = [i64::MIN; 2];
+    for &(series, t, v) in samples {
+        let cell = (t / cell_s).floor() as i64;
+        if cell < newest[series] {
+            continue;
+        }
+        newest[series] = cell;
+        let c = cells[series].entry(cell).or_insert((0.0, 0));
+        c.0 += v;
+        c.1 += 1;
+    }
+    let mean = |series: usize, cell: i64| cells[series].get(&cell).map(|c| c.0 / f64::from(c.1));
+    let last = newest[0].min(newest[1]) - lags;
+    let rho: Vec<f64> = (0..=2 * lags)
+        .map(|l| {
+            let mut s = [0.0f64; 6];
+            for (&k, _) in cells[0].range(..=last) {
+                if let (Some(a), Some(b)) = (mean(0, k), mean(1, k - l + lags)) {
+                    for (acc, v) in s.iter_mut().zip([a * b, a, b, a * a, b * b, 1.0]) {
+                        *acc += v;
+                    }
+                }
+            }
+            let [ab, a, b, aa, bb, n] = s;
+            let den = ((aa - a * a / n) * (bb - b * b / n)).sqrt();
+            if n > 10.0 && den > 0.0 {
+                (ab - a * b / n) / den
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+    let (best, peak) = rho
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, r)| r.is_finite())
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+        .unwrap();
+    let lag = |l: f64| (l - lags as f64) * cell_s;
+    if best == 0 || best + 1 == rho.len() {
+        return LagPeak::AtEdge(lag(best as f64));
+    }
+    let (r0, r2) = (rho[best - 1], rho[best + 1]);
+    let den = r0 - 2.0 * peak + r2;
+    let shift = if den < 0.0 {
+        0.5 * (r0 - r2) / den
+    } else {
+        0.0
+    };
+    LagPeak::Found {
+        lag_s: lag(best as f64 + shift),
+        correlation: peak,
+    }
+}
+
+#[test]
+fn lag_correlator_equals_the_plain_correlation_to_the_bit() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+    let signal = |t: f64| (1.3 * t).sin().abs() + 0.5 * (0.37 * t).sin() + (5.1 * t).cos() * 0.2;
+    // Two series at different rates with noise, gaps in each (shorter than the ring: a longer
+    // one-sided gap lets the ring drop cells the plain way keeps), late values (dropped).
+    let mut samples = Vec::new();
+    for k in 0..60_000 {
+        let t = k as f64 * 0.005;
+        let gap_a = (40.0..41.0).contains(&t) || (150.0..150.3).contains(&t);
+        let gap_b = (80.0..81.5).contains(&t) || (200.0..200.07).contains(&t);
+        if !gap_a {
+            samples.push((0, t, signal(t - 0.21) + rng.random_range(-0.05..0.05)));
+        }
+        if k % 3 == 0 && !gap_b {
+            samples.push((1, t + 0.001, signal(t) + rng.random_range(-0.05..0.05)));
+        }
+        if k % 997 == 0 {
+            samples.push((1, t - 2.0, 5.0));
+        }
+    }
+    let mut c = LagCorrelator::<256>::new(0.01, 0.5).unwrap();
+    for &(series, t, v) in &samples {
+        c.push(series, t, v);
+    }
+    let got = c.best_lag();
+    assert_eq!(got, naive_best_lag(&samples, 0.01, 50));
+    let LagPeak::Found { lag_s, .. } = got else {
+        panic!("{got:?}")
+    };
+    assert!((lag_s - 0.21).abs() < 0.005, "{lag_s}");
+}
