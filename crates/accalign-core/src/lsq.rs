@@ -3,7 +3,10 @@
 //! same in any axes of the triad), and the batch ("cluster-robust") sandwich covariance for
 //! residuals correlated in time. No allocation, no_std.
 
-use nalgebra::{Const, DimMin, SMatrix, SVector, SymmetricEigen};
+use nalgebra::allocator::Allocator;
+use nalgebra::{
+    Const, DefaultAllocator, DimMin, DimName, Matrix3, OMatrix, SMatrix, SVector, SymmetricEigen,
+};
 
 use crate::math::sqrt;
 
@@ -161,34 +164,34 @@ impl<const N: usize> Restricted<N> {
             }
         });
         // the group blocks of T H T: their inverse and direct square roots and null space
-        let blocks = Padded::from_fn(|i, j| {
-            if inside(i, j) && groups[i] == groups[j] {
+        let tht = Padded::from_fn(|i, j| {
+            if inside(i, j) {
                 t[i] * h[(i, j)] * t[j]
             } else {
                 0.0
             }
         });
-        let (w, w_root, null) = roots(&blocks);
+        let (w, w_root, null) = group_roots(&tht, &live, groups);
         let s = tp * w;
         let c = s.transpose() * hp * s;
         let eig = SymmetricEigen::new(c);
         let lmax = eig.eigenvalues.iter().copied().fold(0.0, f64::max);
-        let mut c_inv = Padded::zeros();
-        let mut c_cov = Padded::zeros();
-        let mut unobservable = Padded::zeros();
+        let determined = |l: f64| lmax > 0.0 && l > NULL_EIGENVALUE * lmax;
+        let is_unobservable = |l: f64| !(lmax > 0.0 && l >= OBSERVABILITY_THRESHOLD * lmax);
+        let c_cov = spectral(&eig, |l| if determined(l) { 1.0 / l } else { 0.0 });
+        let c_inv = spectral(&eig, |l| if is_unobservable(l) { 0.0 } else { 1.0 / l });
+        let unobservable = spectral(&eig, |l| if is_unobservable(l) { 1.0 } else { 0.0 });
+        // each unobservable direction in the states (group-scaled units), and each state's
+        // part in it
+        let directions = w + null;
         let mut weight = [0.0; N];
-        for (k, &l) in eig.eigenvalues.iter().enumerate() {
-            let v = eig.eigenvectors.column(k);
-            if lmax > 0.0 && l > NULL_EIGENVALUE * lmax {
-                c_cov += v * v.transpose() / l;
-            }
-            if lmax > 0.0 && l >= OBSERVABILITY_THRESHOLD * lmax {
-                c_inv += v * v.transpose() / l;
-                continue;
-            }
-            unobservable += v * v.transpose();
-            // the direction in the states (group-scaled units) and each state's part in it
-            let d = (w + null) * v;
+        for (k, _) in eig
+            .eigenvalues
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| is_unobservable(**l))
+        {
+            let d = directions * eig.eigenvectors.column(k);
             let norm2 = d.norm_squared();
             if norm2 > 0.0 {
                 for (i, wt) in weight.iter_mut().enumerate() {
@@ -200,10 +203,10 @@ impl<const N: usize> Restricted<N> {
             SVector::<f64, MAX_STATES>::from_fn(|i, _| if i < N && live[i] { g[i] } else { 0.0 });
         let p = s * c_cov * s.transpose();
         let s_inv = (w_root + null) * t_inv;
-        let observable_part = Padded::identity() - unobservable;
         let h_reg = s_inv.transpose() * (c + unobservable * lmax.max(1.0)) * s_inv;
-        let g_reg = s_inv.transpose() * observable_part * s.transpose() * gp;
-        let x = s * c_inv * s.transpose() * gp;
+        let sg = s.transpose() * gp;
+        let g_reg = s_inv.transpose() * (sg - unobservable * sg);
+        let x = s * (c_inv * sg);
         Self {
             x: SVector::from_fn(|i, _| x[i]),
             p: SMatrix::from_fn(|i, j| p[(i, j)]),
@@ -214,20 +217,144 @@ impl<const N: usize> Restricted<N> {
     }
 }
 
-/// `(B^-1/2, B^1/2, null projector)` of the symmetric positive semi-definite `b`, its
-/// eigenvalues below [`NULL_EIGENVALUE`] taken as zero.
-fn roots(b: &Padded) -> (Padded, Padded, Padded) {
-    let eig = SymmetricEigen::new(*b);
-    let (mut inv, mut root, mut null) = (Padded::zeros(), Padded::zeros(), Padded::zeros());
-    for (k, &l) in eig.eigenvalues.iter().enumerate() {
-        let v = eig.eigenvectors.column(k);
-        let vv = v * v.transpose();
-        if l > NULL_EIGENVALUE {
-            inv += vv / sqrt(l);
-            root += vv * sqrt(l);
+/// `(B^-1/2, B^1/2, null projector)` of the block-diagonal part `B` of `a` whose blocks are the
+/// live states of each group (`groups[i]` for state `i`; states that are not live are null):
+/// each block decomposed on its own, its eigenvalues below [`NULL_EIGENVALUE`] taken as zero.
+fn group_roots<const N: usize>(
+    a: &Padded,
+    live: &[bool; N],
+    groups: &[usize; N],
+) -> (Padded, Padded, Padded) {
+    let mut roots = (Padded::zeros(), Padded::zeros(), Padded::identity());
+    for first in 0..N {
+        let is_first = live[first] && (0..first).all(|j| !(live[j] && groups[j] == groups[first]));
+        if !is_first {
+            continue;
+        }
+        let mut members = [0usize; MAX_STATES];
+        let mut k = 0;
+        for i in (first..N).filter(|&i| live[i] && groups[i] == groups[first]) {
+            members[k] = i;
+            k += 1;
+        }
+        let members = &members[..k];
+        let entry = |i: usize, j: usize| match (members.get(i), members.get(j)) {
+            (Some(&m), Some(&n)) => a[(m, n)],
+            _ => 0.0,
+        };
+        // a block padded with zeros gains null directions orthogonal to every member, which
+        // leave the roots and the null projector on the members unchanged
+        if k <= 3 {
+            block_roots(
+                &SymmetricEigen::new(Matrix3::from_fn(entry)),
+                members,
+                &mut roots,
+            );
         } else {
-            null += vv;
+            block_roots(
+                &SymmetricEigen::new(Padded::from_fn(entry)),
+                members,
+                &mut roots,
+            );
         }
     }
-    (inv, root, null)
+    roots
+}
+
+/// Writes the roots and null projector of one block, from its eigendecomposition `eig`, into
+/// `roots` at the states `members` (the block's first rows).
+fn block_roots<D: DimName>(
+    eig: &SymmetricEigen<f64, D>,
+    members: &[usize],
+    roots: &mut (Padded, Padded, Padded),
+) where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let positive = |l: f64| l > NULL_EIGENVALUE;
+    let inv = spectral(eig, |l| if positive(l) { 1.0 / sqrt(l) } else { 0.0 });
+    let root = spectral(eig, |l| if positive(l) { sqrt(l) } else { 0.0 });
+    let null = spectral(eig, |l| if positive(l) { 0.0 } else { 1.0 });
+    for (i, &m) in members.iter().enumerate() {
+        for (j, &n) in members.iter().enumerate() {
+            roots.0[(m, n)] = inv[(i, j)];
+            roots.1[(m, n)] = root[(i, j)];
+            roots.2[(m, n)] = null[(i, j)];
+        }
+    }
+}
+
+/// `V f(Λ) Vᵀ` of the eigendecomposition `eig`: the function `f` of the symmetric matrix.
+fn spectral<D: DimName>(eig: &SymmetricEigen<f64, D>, f: impl Fn(f64) -> f64) -> OMatrix<f64, D, D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let mut scaled = eig.eigenvectors.clone();
+    for (k, &l) in eig.eigenvalues.iter().enumerate() {
+        scaled.column_mut(k).scale_mut(f(l));
+    }
+    &scaled * eig.eigenvectors.transpose()
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// A symmetric positive semi-definite matrix of rank `rank` from a fixed sequence.
+    fn psd(rank: usize, seed: u64) -> Padded {
+        let mut x = seed;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let a =
+            SMatrix::<f64, MAX_STATES, MAX_STATES>::from_fn(
+                |i, _| if i < rank { next() } else { 0.0 },
+            );
+        a.transpose() * a
+    }
+
+    /// The roots the plain way: the block-diagonal matrix decomposed as a whole.
+    fn dense_roots(a: &Padded, live: &[bool], groups: &[usize]) -> (Padded, Padded, Padded) {
+        let b = Padded::from_fn(|i, j| {
+            let inside = i < live.len() && j < live.len() && live[i] && live[j];
+            if inside && groups[i] == groups[j] {
+                a[(i, j)]
+            } else {
+                0.0
+            }
+        });
+        let eig = SymmetricEigen::new(b);
+        let positive = |l: f64| l > NULL_EIGENVALUE;
+        (
+            spectral(&eig, |l| if positive(l) { 1.0 / sqrt(l) } else { 0.0 }),
+            spectral(&eig, |l| if positive(l) { sqrt(l) } else { 0.0 }),
+            spectral(&eig, |l| if positive(l) { 0.0 } else { 1.0 }),
+        )
+    }
+
+    #[test]
+    fn group_roots_equal_the_roots_of_the_whole_block_diagonal() {
+        // groups of 3, 1 and 5 states (the last through the padded path), not contiguous,
+        // one state not live, and one group whose block is singular (rank 2 of 3)
+        let groups = [0, 0, 1, 0, 2, 2, 2, 2, 2, 3, 3, 3, 4, 5];
+        let mut live = [true; 14];
+        live[13] = false;
+        let mut a = psd(16, 1);
+        let singular = psd(2, 2);
+        for (p, &i) in [9usize, 10, 11].iter().enumerate() {
+            for (q, &j) in [9usize, 10, 11].iter().enumerate() {
+                a[(i, j)] = singular[(p, q)];
+            }
+        }
+        let got = group_roots(&a, &live, &groups);
+        let want = dense_roots(&a, &live, &groups);
+        for (g, w) in [(got.0, want.0), (got.1, want.1), (got.2, want.2)] {
+            assert!((g - w).norm() < 1e-10 * w.norm().max(1.0), "{g} vs {w}");
+        }
+        // null: the two padding states, the state not live, the singular block's direction
+        assert!((got.2.trace() - 4.0).abs() < 1e-12, "{}", got.2.trace());
+    }
 }
