@@ -9,7 +9,7 @@ use crate::input::{ChannelInfo, LogInfo, LogMessage};
 use crate::msg::json::{JsonGravimeter, JsonMessage};
 use crate::msg::ros::{Float64, RosMessage};
 use crate::replay::engine::{SampleOut, Sink};
-use crate::replay::nav::TimeNs;
+use crate::replay::nav::{TimeNs, seconds_between};
 use crate::replay::records::{AlignmentRecord, in_sensor_axes};
 use crate::simulate::field::GravimeterUnits;
 
@@ -187,7 +187,7 @@ impl GravitySink {
 
     fn seconds(&self, t_ns: TimeNs) -> f64 {
         let t0 = self.t0_ns.unwrap_or(t_ns);
-        (t_ns as i128 - t0 as i128) as f64 * 1e-9
+        seconds_between(t_ns, t0)
     }
 
     /// The log's first message time (ns), after [`Sink::begin`].

@@ -29,6 +29,16 @@ use accalign_core::frames::Body;
 /// A time in ns since the Unix epoch (MCAP log or header time).
 pub type TimeNs = u64;
 
+/// `t − t0` in seconds: the ns difference rounded once to f64 (as through i128, without its
+/// slow conversion), then scaled.
+pub fn seconds_between(t: TimeNs, t0: TimeNs) -> f64 {
+    if t >= t0 {
+        (t - t0) as f64 * 1e-9
+    } else {
+        -((t0 - t) as f64) * 1e-9
+    }
+}
+
 /// Options of the navigation track.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NavOptions {
@@ -192,7 +202,7 @@ fn quadratic_fit<'a>(
     t: TimeNs,
 ) -> Fit3 {
     const N: usize = FIT_DEGREE + 1;
-    let tau = |s: &(TimeNs, [f64; 3])| (s.0 as i128 - t as i128) as f64 * 1e-9;
+    let tau = |s: &(TimeNs, [f64; 3])| seconds_between(s.0, t);
     let mut m = [0.0f64; 2 * N - 1];
     let mut r = [[0.0f64; 3]; N];
     for s in samples.clone() {
@@ -418,6 +428,21 @@ fn wrap_pi(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn seconds_between_rounds_like_the_signed_difference() {
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..100_000 {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            let (t, t0) = (x >> (x & 63), x.rotate_left(17) >> ((x >> 6) & 63));
+            let want = (t as i128 - t0 as i128) as f64 * 1e-9;
+            assert_eq!(seconds_between(t, t0).to_bits(), want.to_bits(), "{t} {t0}");
+        }
+        assert_eq!(seconds_between(5, 5).to_bits(), 0.0f64.to_bits());
+        assert_eq!(seconds_between(0, u64::MAX), -(u64::MAX as f64) * 1e-9);
+    }
 
     const S: u64 = 1_000_000_000;
 
