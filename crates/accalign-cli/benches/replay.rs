@@ -17,6 +17,10 @@
 //! already encoded) written with the mcap crate at the replay's writer options (compression,
 //! level, chunk size), single-threaded, with and without the input copied. The replay's time
 //! over it (`ratio_to_floor`) says how much of the replay is more than moving those bytes.
+//!
+//! The **size floor** (`RESULT replay.output_size`): the output of `--no-copy-input` against
+//! the input, as files and as the content of their messages compressed per channel by zstd at
+//! level 1 and 19 (what any writer of the same messages would have to store).
 #![allow(clippy::unwrap_used)] // a test may panic on what it does not expect
 
 use std::fs::File;
@@ -142,6 +146,55 @@ fn record(path: &Path) -> Recorded {
             .push((index, m.log_time, m.publish_time, m.data.to_vec()));
     }
     rec
+}
+
+/// Bytes of each channel's messages compressed for [`content_bytes`] (the first ones; the
+/// simulated channels are stationary, so the rest compress alike).
+const CONTENT_SAMPLE_BYTES: usize = 16 << 20;
+
+/// What the messages of `rec` hold once compressed at zstd `level`, channel by channel (each
+/// channel's messages concatenated, as a compressor would see them with nothing else in
+/// between): from the first [`CONTENT_SAMPLE_BYTES`] of each channel, scaled to all of its
+/// messages.
+fn content_bytes(rec: &Recorded, level: i32) -> f64 {
+    (0..rec.channels.len())
+        .map(|c| {
+            let messages: Vec<&[u8]> = rec
+                .messages
+                .iter()
+                .filter(|m| m.0 == c)
+                .map(|m| m.3.as_slice())
+                .collect();
+            let mut sample = Vec::new();
+            let mut n = 0usize;
+            for m in &messages {
+                if sample.len() >= CONTENT_SAMPLE_BYTES {
+                    break;
+                }
+                sample.extend_from_slice(m);
+                n += 1;
+            }
+            let packed = zstd::bulk::compress(&sample, level).unwrap_or_else(|e| panic!("{e}"));
+            packed.len() as f64 / n.max(1) as f64 * messages.len() as f64
+        })
+        .sum()
+}
+
+/// The output's size against the input's (`--no-copy-input`): the files, and their messages'
+/// content compressed at the replay's zstd level 1 and at level 19, zstd's strongest short of
+/// its ultra levels. The content ratio is what no chunking, index or compressor setting of the
+/// writer changes.
+fn size_floor(log: &Path, out: &Path, input: &Recorded, output: &Recorded) {
+    let file = |p: &Path| std::fs::metadata(p).map_or(0.0, |m| m.len() as f64);
+    let ratio = |level: i32| content_bytes(output, level) / content_bytes(input, level);
+    println!(
+        "RESULT replay.output_size input_bytes={:.0} output_bytes={:.0} file_ratio={:.2} content_ratio_zstd1={:.2} content_ratio_zstd19={:.2}",
+        file(log),
+        file(out),
+        file(out) / file(log),
+        ratio(1),
+        ratio(19),
+    );
 }
 
 /// The write floor: [`read_decode`] of `log`, then `rec` written to `out` with the replay's
@@ -306,6 +359,7 @@ fn summary(log: &Path, out: &Path, rounds: usize) {
     let with_copies = record(out);
     replay_run(log, out, false, true);
     let without_copies = record(out);
+    size_floor(log, out, &record(log), &without_copies);
     let mut runs: Vec<[Run; 9]> = Vec::new();
     for _ in 0..rounds {
         runs.push([
