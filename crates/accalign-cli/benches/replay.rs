@@ -18,6 +18,10 @@
 //! level, chunk size), single-threaded, with and without the input copied. The replay's time
 //! over it (`ratio_to_floor`) says how much of the replay is more than moving those bytes.
 //!
+//! The **two-core bound** (`RESULT replay.two_core_bound_*`): half the CPU work of a replay
+//! with this engine (the engine into a null sink, plus the write floor less its read), the
+//! shortest wall time two cores could give with perfect overlap.
+//!
 //! The **size floor** (`RESULT replay.output_size`): the output of `--no-copy-input` against
 //! the input, as files and as the content of their messages compressed per channel by zstd at
 //! level 1 and 19 (what any writer of the same messages would have to store).
@@ -404,6 +408,18 @@ fn summary(log: &Path, out: &Path, rounds: usize) {
         col(&|r| r[6].seconds),
         col(&|r| r[2].seconds / r[6].seconds),
     );
+    // The work of a replay on any number of threads: the engine (with its own reading) and the
+    // writing of its output (the floor less its read); on two cores the wall time cannot be
+    // below half of it, whatever overlaps.
+    for (floor, name) in [(7usize, "copy_input"), (8, "no_copy_input")] {
+        let bound = |r: &[Run; 9]| (r[5].seconds + r[floor].seconds - r[1].seconds) / 2.0;
+        println!(
+            "RESULT replay.two_core_bound_{name} seconds={:.3} input_msgs_per_s={:.0} ratio_to_floor={:.2}",
+            col(&bound),
+            col(&|r| r[1].input_messages as f64 / bound(r)),
+            col(&|r| bound(r) / r[floor].seconds),
+        );
+    }
     for (k, floor, name) in [(2usize, 7usize, "copy_input"), (3, 8, "no_copy_input")] {
         println!(
             "RESULT replay.{name} seconds={:.3} input_msgs_per_s={:.0} output_messages={} output_msgs_per_s={:.0} ratio_to_read_decode={:.2} floor_seconds={:.3} ratio_to_floor={:.2}",
