@@ -39,7 +39,7 @@ pub enum Target {
     Json,
     /// The PSINS readers, increments and avp ([`psins`], [`psins_avp`]).
     Psins,
-    /// The CSV reader ([`csv`]).
+    /// The CSV reader ([`csv`](fn@csv)).
     Csv,
     /// The replay of an MCAP log ([`replay_bytes`]).
     Replay,

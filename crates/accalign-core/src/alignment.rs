@@ -94,7 +94,7 @@ pub struct StateGroup {
     pub value: [f64; 3],
     /// 1-sigma per axis from the residuals; NaN when not estimated or not observable.
     pub sigma: [f64; 3],
-    /// Whether each is observable from the data (see [`observability`]).
+    /// Whether each is observable from the data (see [`AlignmentEstimate::observability`]).
     pub observable: [bool; 3],
 }
 

@@ -109,7 +109,7 @@ pub fn null_orientation_accuracy_rad(
 
 /// Accuracy (rad, 1σ) of setting `1sa` normal to `g` when the null reading itself has noise
 /// `sigma_null_mps2` (m/s², 1σ, ≥ 0): `δ = sqrt(σ_a0² + σ_null²)/(a1 |g|)` (theory §2, caveat
-/// [E]: with the paper's numbers 0.126″, not < 0.1″). Other arguments as in
+/// \[E\]: with the paper's numbers 0.126″, not < 0.1″). Other arguments as in
 /// [`null_orientation_accuracy_rad`].
 pub fn null_orientation_accuracy_with_reading_noise_rad(
     sigma_a0_mps2: f64,

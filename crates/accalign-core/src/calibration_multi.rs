@@ -184,11 +184,11 @@ pub struct MultiPositionOptions {
     pub off_diagonal: OffDiagonal,
     /// Parameter bounds.
     pub bounds: CalibrationBounds,
-    /// Fewest poses accepted (values below [`MIN_POSES`] count as [`MIN_POSES`]) [9].
+    /// Fewest poses accepted (values below [`MIN_POSES`] count as [`MIN_POSES`]); default 9.
     pub min_poses: usize,
-    /// Largest condition number of the normalised Jacobian accepted [1e3].
+    /// Largest condition number of the normalised Jacobian accepted; default 1e3.
     pub max_condition: f64,
-    /// Most Gauss–Newton iterations [50].
+    /// Most Gauss–Newton iterations; default 50.
     pub max_iterations: usize,
 }
 

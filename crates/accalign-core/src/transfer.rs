@@ -536,7 +536,7 @@ impl TransferAccumulator {
     }
 
     /// The weighted score `Σ Jᵀ w r` of these rows at `sol`: `w_a (g_a − H_a x) + w_g (g_g −
-    /// H_g x)`, for the batch sandwich ([`lsq::Sandwich`]) with the final estimate.
+    /// H_g x)`, for the batch sandwich ([`crate::lsq::Sandwich`]) with the final estimate.
     pub fn score(&self, sol: &TransferSolution) -> JointVector {
         let (wa, wg) = sol.weights;
         (self.accel.rhs - self.accel.info * sol.x) * wa

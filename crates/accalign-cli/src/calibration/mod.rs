@@ -7,7 +7,7 @@
 //! | [`poses`] | static intervals grouped into poses by direction |
 //! | [`leveling`] | apparent vertical, tilt, roll, pitch and `|f| − γ` of each pose (theory §3) |
 //! | [`two_position`] | per-axis a0, a1 and sigma wherever an axis was up and down (theory §2) |
-//! | [`file`] | the calibration JSON (`accalign.Calibration`) |
+//! | [`file`](mod@file) | the calibration JSON (`accalign.Calibration`) |
 //! | [`report`] | the command's report, text and JSON |
 //!
 //! The multi-position fit itself is the core's

@@ -1,4 +1,4 @@
-//! Many logs in one run (theory §14, conventions §5.9): the [`plan`] of logs and outputs, the
+//! Many logs in one run (theory §14, conventions §5.9): the [`plan`](mod@plan) of logs and outputs, the
 //! replays on several threads ([`run`]), one [`record`] per log, and the [`table`] with the
 //! fusion of each installation's logs. The Python package runs the same records as Dask tasks
 //! and tabulates them with the same function.

@@ -42,7 +42,7 @@ struct Edge {
 pub struct TransformTree {
     edges: HashMap<String, Edge>,
     /// Transforms rejected: a non-finite or non-unit quaternion, an empty frame name, a frame
-    /// its own parent, or beyond [`MAX_FRAMES`].
+    /// its own parent, or beyond `MAX_FRAMES` (10 000) frames.
     pub rejected: u64,
     /// Messages that did not decode.
     pub undecodable: u64,

@@ -5,7 +5,7 @@
 //! One owner: [`Transfer`] takes every compensated sample, keeps the running solution that
 //! linearises the next attitude window and scores the batch sandwich, and solves at the end.
 //! The coarse time offset comes from a pass over the log's rates before the replay
-//! ([`coarse_time_offset`]).
+//! ([`CoarseOffset`]).
 
 use std::collections::VecDeque;
 

@@ -4,7 +4,7 @@
 //! registers, `sin φ`/`cos φ` included ([`sin_cos_lanes`]).
 //!
 //! The formulas are [`d_exact`](crate::motion::d_exact)'s; the evaluation differs in two
-//! ways, which bound the difference to the scalar path (see [`d_exact`](self::d_exact)):
+//! ways, which bound the difference to the scalar path (see [`d_exact`]):
 //! `sin φ` and `cos φ` may round differently in their last bit, and the six divisions of the
 //! scalar path are two here (`1/√w²`, and `1/((M + h)(N + h) cos φ)` for `1/(M + h)`,
 //! `1/(N + h)` and `tan φ`), each reciprocal then a few roundings away from the quotient.
@@ -14,10 +14,10 @@ use crate::frames::Vector;
 use crate::math::{abs, sin_cos_lanes, sqrt};
 use crate::motion::NavState;
 
-/// Samples per call of [`d_exact`](self::d_exact): eight, two 256-bit registers per quantity.
+/// Samples per call of [`d_exact`]: eight, two 256-bit registers per quantity.
 pub const LANES: usize = 8;
 
-/// Largest `|h|` (m) that [`d_exact`](self::d_exact) evaluates in lanes, far above any
+/// Largest `|h|` (m) that [`d_exact`] evaluates in lanes, far above any
 /// vehicle: the product `(M + h)(N + h) cos φ` it divides by must not overflow (as it would
 /// from 10¹⁵⁴ m).
 pub const MAX_HEIGHT_M: f64 = 1e9;
