@@ -208,7 +208,9 @@ impl<const N: usize> Restricted<N> {
         let g_reg = s_inv.transpose() * (sg - unobservable * sg);
         let x = s * (c_inv * sg);
         Self {
-            x: SVector::from_fn(|i, _| x[i]),
+            // exactly +0 for the states that are not live (a row of zeros times the rest
+            // can sum to −0)
+            x: SVector::from_fn(|i, _| if live[i] { x[i] } else { 0.0 }),
             p: SMatrix::from_fn(|i, j| p[(i, j)]),
             observable: core::array::from_fn(|i| live[i] && weight[i] <= 0.25),
             h: SMatrix::from_fn(|i, j| h_reg[(i, j)]),

@@ -36,7 +36,8 @@ pub struct BoundedSolution {
 
 /// Minimises `½ xᵀ H x − gᵀ x` subject to `lo ≤ x ≤ hi`, i.e. the least-squares problem
 /// `min ‖J x − y‖²/2` given its normal equations `H = JᵀJ`, `g = Jᵀy`. `H` must be symmetric
-/// positive semi-definite; infinite bounds are allowed and left out of the cone.
+/// positive semi-definite; infinite bounds are allowed and left out of the cone. A variable
+/// whose bounds meet (`lo = hi`) comes back exactly at them.
 pub fn bounded_least_squares(
     h: &DMatrix<f64>,
     g: &DVector<f64>,
@@ -61,7 +62,14 @@ pub fn bounded_least_squares(
     let q: Vec<f64> = g.iter().map(|v| -v).collect();
     let (a, b) = box_rows(lo, hi);
     let x = solve_conic(&p, &q, &a, &b, &[NonnegativeConeT(b.len())])?;
-    let x = DVector::from_vec(x);
+    // the interior-point solution is only within tolerance of a bound: a variable the bounds
+    // fix (lo = hi, a state held) gets exactly that value, not a rounding either side of it
+    let x = DVector::from_iterator(
+        n,
+        x.iter()
+            .zip(lo.iter().zip(hi))
+            .map(|(&v, (&l, &u))| if l == u { u } else { v }),
+    );
     let active = active_bounds(&x, lo, hi);
     Ok(BoundedSolution { x, active })
 }
@@ -243,6 +251,17 @@ mod tests {
         let s = bounded_least_squares(&h, &g, &[-1.0, -1.0], &[1.0, f64::INFINITY]).unwrap();
         assert!((s.x[0] - 1.0).abs() < 1e-6 && (s.x[1] + 1.0).abs() < 1e-6);
         assert_eq!(s.active, vec![Some(true), Some(false)]);
+    }
+
+    #[test]
+    fn a_variable_fixed_by_its_bounds_is_exactly_there() {
+        // coupled to a free variable pulled away from zero: the solver alone returns the
+        // fixed one only within its tolerance
+        let h = DMatrix::from_row_slice(2, 2, &[2.0, 1.0, 1.0, 2.0]);
+        let g = DVector::from_vec(vec![-3.0, 5.0]);
+        let s = bounded_least_squares(&h, &g, &[-0.0, -10.0], &[0.0, 10.0]).unwrap();
+        assert_eq!(s.x[0].to_bits(), 0.0f64.to_bits());
+        assert!((s.x[1] - 2.5).abs() < 1e-6, "{}", s.x[1]);
     }
 
     #[test]
