@@ -510,17 +510,20 @@ where
         })
         .collect();
     let run = |(rows, mut out): (Range<usize>, Vec<&mut [f64]>)| block(rows, &mut out);
-    let results: Vec<Result<(), CoreError>> = if blocks.len() == 1 {
-        blocks.into_iter().map(run).collect()
-    } else {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = blocks
-                .into_iter()
-                .map(|b| scope.spawn(move || run(b)))
-                .collect();
-            handles.into_iter().map(join_block).collect()
-        })
+    let mut blocks = blocks.into_iter();
+    let Some(first) = blocks.next() else {
+        return Ok(());
     };
+    // The calling thread maps the first block itself and threads are spawned for the others
+    // only: two threads spawned by a caller that then waits were seen sharing one core for
+    // milliseconds while the other core idled.
+    let results: Vec<Result<(), CoreError>> = std::thread::scope(|scope| {
+        let others: Vec<_> = blocks.map(|b| scope.spawn(move || run(b))).collect();
+        let mine = run(first);
+        std::iter::once(mine)
+            .chain(others.into_iter().map(join_block))
+            .collect()
+    });
     results.into_iter().collect()
 }
 
