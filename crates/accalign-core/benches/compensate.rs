@@ -266,7 +266,7 @@ fn cases(n: usize) -> Vec<Case> {
 /// The samples' navigation states eight at a time (`n` is a multiple of [`LANES`]).
 fn in_lanes(inp: &[Input]) -> Vec<NavLanes> {
     inp.chunks_exact(LANES)
-        .map(|g| NavLanes::from_states(&core::array::from_fn(|l| g[l].state)))
+        .map(|g| lanes::from_states(&core::array::from_fn(|l| g[l].state)))
         .collect()
 }
 

@@ -45,7 +45,7 @@ fn in_lanes(states: &[NavState]) -> Vec<NavLanes> {
     states
         .chunks(lanes::LANES)
         .map(|chunk| {
-            NavLanes::from_states(&core::array::from_fn(|i| {
+            lanes::from_states(&core::array::from_fn(|i| {
                 *chunk.get(i).unwrap_or(&chunk[0])
             }))
         })

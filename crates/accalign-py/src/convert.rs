@@ -247,47 +247,55 @@ impl<'a> Source<'a> {
 }
 
 impl Source<'_> {
-    /// Samples `first .. first + len` (`1 ≤ len ≤ LANES`) side by side: value `c` of sample
-    /// `first + l` in `x[c][l]`, the lanes past `len` repeating the last sample. A full group
-    /// of a contiguous argument of width 1 or 3 is read as one fixed-size block, and each
-    /// lane array is built whole and stored whole: a 32-byte load right after 8-byte stores
-    /// of the same bytes would stall (no store forwarding).
+    /// This argument's values of samples `first .. first + len` (`len ≤ TILE`) into `tile`
+    /// from value `j` on: value `c` of sample `first + g·LANES + l` at `tile[g][j + c][l]`;
+    /// places past `len` are left as they are. A contiguous argument of width 1 is copied a
+    /// group at a time.
     #[inline(always)]
-    fn fill_lanes(&self, first: usize, len: usize, x: &mut [[f64; LANES]]) {
+    fn fill_tile<const I: usize>(&self, first: usize, len: usize, j: usize, tile: &mut Tile<I>) {
         match self {
             Self::Rows {
                 data,
-                stride,
-                width,
-            } if len == LANES && stride == width => {
-                let block = &data[first * width..(first + LANES) * width];
-                if let ([x0], Ok(b)) = (&mut *x, <&[f64; LANES]>::try_from(block)) {
-                    *x0 = *b;
-                } else if let ([x0, x1, x2], Ok(b)) =
-                    (&mut *x, <&[f64; 3 * LANES]>::try_from(block))
-                {
-                    // Four samples (three 4-value loads) at a time: the compiler shuffles
-                    // registers instead of moving values one by one.
-                    for h in 0..LANES / 4 {
-                        let q = |k: usize| -> [f64; 4] {
-                            core::array::from_fn(|i| b[12 * h + 4 * k + i])
-                        };
-                        let (c0, c1, c2) = (q(0), q(1), q(2));
-                        x0[4 * h..4 * h + 4].copy_from_slice(&[c0[0], c0[3], c1[2], c2[1]]);
-                        x1[4 * h..4 * h + 4].copy_from_slice(&[c0[1], c1[0], c1[3], c2[2]]);
-                        x2[4 * h..4 * h + 4].copy_from_slice(&[c0[2], c1[1], c2[0], c2[3]]);
-                    }
-                } else {
-                    for (c, xc) in x.iter_mut().enumerate() {
-                        *xc = core::array::from_fn(|l| block[l * width + c]);
+                stride: 1,
+                width: 1,
+            } => {
+                let (groups, rest) = data[first..first + len].as_chunks::<LANES>();
+                for (t, g) in tile.iter_mut().zip(groups) {
+                    t[j] = *g;
+                }
+                if let Some(t) = tile.get_mut(groups.len()) {
+                    t[j][..rest.len()].copy_from_slice(rest);
+                }
+            }
+            Self::Rows {
+                data,
+                stride: 3,
+                width: 3,
+            } => {
+                let rows = data[3 * first..3 * (first + len)].as_chunks::<3>().0;
+                for (t, group) in tile.iter_mut().zip(rows.chunks(LANES)) {
+                    for (l, row) in group.iter().enumerate() {
+                        for (c, v) in row.iter().enumerate() {
+                            t[j + c][l] = *v;
+                        }
                     }
                 }
             }
             _ => {
-                for (c, xc) in x.iter_mut().enumerate() {
-                    *xc = core::array::from_fn(|l| self.value(first + l.min(len - 1), c));
+                for l in 0..len {
+                    for c in 0..self.width() {
+                        tile[l / LANES][j + c][l % LANES] = self.value(first + l, c);
+                    }
                 }
             }
+        }
+    }
+
+    /// The number of values per sample.
+    fn width(&self) -> usize {
+        match self {
+            Self::Rows { width, .. } => *width,
+            Self::Strided(view) => view.ncols(),
         }
     }
 
@@ -344,14 +352,20 @@ impl<'a, const I: usize> Samples<'a, I> {
         }
     }
 
-    /// Samples `first .. first + len` (`1 ≤ len ≤ LANES`) side by side: value `k` of sample
-    /// `first + l` in `x[k][l]`; the lanes past `len` repeat the last sample.
+    /// Samples `first .. first + len` (`1 ≤ len ≤ TILE`) side by side in groups of
+    /// [`LANES`]: value `k` of sample `first + g·LANES + l` in `tile[g][k][l]`; the lanes of
+    /// the last group past `len` repeat the last sample.
     #[inline(always)]
-    fn fill_lanes(&self, first: usize, len: usize, x: &mut [[f64; LANES]; I]) {
+    fn fill_tile(&self, first: usize, len: usize, tile: &mut Tile<I>) {
         let mut j = 0;
         for (source, width) in &self.sources {
-            source.fill_lanes(first, len, &mut x[j..j + width]);
+            source.fill_tile(first, len, j, tile);
             j += width;
+        }
+        let (g, l) = ((len - 1) / LANES, (len - 1) % LANES);
+        for x in &mut tile[g] {
+            let last = x[l];
+            x[l + 1..].fill(last);
         }
     }
 
@@ -455,9 +469,25 @@ where
     )
 }
 
-/// One block of [`map_lanes`]: the samples of `rows` through `f`, into `out` (the block's part
-/// of each output column); whether every input value was finite (`x · 0` is 0 for a finite
-/// `x`, NaN for an infinity or a NaN).
+/// Groups of [`LANES`] samples per tile of [`lanes_block`].
+const GROUPS: usize = 32;
+
+/// Samples per tile of [`lanes_block`]: 256, whose values (16 KiB for `d_terms`) stay in the
+/// L1 cache from the pass that gathers them to the kernel's.
+const TILE: usize = GROUPS * LANES;
+
+/// [`TILE`] samples side by side, in groups of [`LANES`]: value `k` of lane `l` of group `g`
+/// at `[g][k][l]`, each group as the kernel of [`map_lanes_into`] takes it.
+type Tile<const I: usize> = [[[f64; LANES]; I]; GROUPS];
+
+/// One block of [`map_lanes_into`]: the samples of `rows` through `f`, into `out` (the
+/// block's part of each output column), a tile at a time; whether every input value was
+/// finite (`x · 0` is 0 for a finite `x`, NaN for an infinity or a NaN).
+///
+/// Gathering a whole tile before the kernel runs on it looks at the arguments' layouts once
+/// per tile, not per group, and leaves the 8-byte stores of the transposition long retired
+/// when the kernel loads the same bytes 32 at a time (a load right after the stores cannot
+/// be forwarded from the store buffer and stalls); the kernel reads each group in place.
 #[inline(always)]
 fn lanes_block<const I: usize, const O: usize, F>(
     samples: &Samples<'_, I>,
@@ -468,22 +498,22 @@ fn lanes_block<const I: usize, const O: usize, F>(
 where
     F: Fn(&[[f64; LANES]; I]) -> [[f64; LANES]; O],
 {
-    let mut x = [[0.0; LANES]; I];
+    let mut tile: Tile<I> = [[[0.0; LANES]; I]; GROUPS];
     let mut zero = [0.0; LANES];
-    for first in rows.clone().step_by(LANES) {
-        let len = LANES.min(rows.end - first);
-        samples.fill_lanes(first, len, &mut x);
-        for xk in &x {
-            for (z, v) in zero.iter_mut().zip(xk) {
+    for first in rows.clone().step_by(TILE) {
+        let len = TILE.min(rows.end - first);
+        samples.fill_tile(first, len, &mut tile);
+        let groups = &tile[..len.div_ceil(LANES)];
+        for x in groups.iter().flatten() {
+            for (z, v) in zero.iter_mut().zip(x) {
                 *z += v * 0.0;
             }
         }
-        let at = first - rows.start;
-        for (column, y) in out.iter_mut().zip(f(&x)) {
-            if len == LANES {
-                column[at..at + LANES].copy_from_slice(&y);
-            } else {
-                column[at..at + len].copy_from_slice(&y[..len]);
+        for (g, x) in groups.iter().enumerate() {
+            let at = first - rows.start + g * LANES;
+            let n = LANES.min(len - g * LANES);
+            for (column, y) in out.iter_mut().zip(f(x)) {
+                column[at..at + n].copy_from_slice(&y[..n]);
             }
         }
     }
@@ -675,10 +705,11 @@ mod tests {
     }
 
     /// Arguments of widths 1, 2 and 3, contiguous, broadcast and strided, over two full
-    /// groups of lanes and a short one: the lanes see exactly the samples the rows see.
+    /// tiles, two full groups of lanes and a short one: the lanes see exactly the samples the
+    /// rows see.
     #[test]
     fn lanes_see_the_samples_that_rows_see_and_refuse_what_is_not_finite() {
-        let n = 2 * LANES + 5;
+        let n = 2 * TILE + 2 * LANES + 5;
         let a = Array2::from_shape_fn((n, 1), |(i, _)| i as f64);
         let b = Array2::from_shape_fn((n, 2), |(i, j)| (10 * i + j) as f64 + 0.5);
         let mut c = Array2::from_shape_fn((n, 3), |(i, j)| (100 * i + j) as f64 + 0.25);

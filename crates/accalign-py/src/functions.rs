@@ -35,8 +35,8 @@ use numpy::{PyArray2, PyReadwriteArray2};
 use pyo3::prelude::*;
 
 use crate::convert::{
-    Columns, LANES, choice, ellipsoid_named, map_rows, map_rows_in_lanes_into, map_rows_into,
-    named, nav_state, vec3,
+    Columns, choice, ellipsoid_named, map_rows, map_rows_in_lanes_into, map_rows_into, named,
+    nav_state, vec3,
 };
 use crate::error::CoreError;
 
@@ -186,15 +186,8 @@ pub fn d_terms<'py>(
             &columns,
             &mut out,
             #[inline(always)]
-            |x: &[[f64; LANES]; 8]| {
-                let [lat_rad, h_m, vn, ve, vd, an, ae, ad] = *x;
-                let states = NavLanes {
-                    lat_rad,
-                    h_m,
-                    v_ned_mps: [vn, ve, vd],
-                    a_ned_mps2: [an, ae, ad],
-                };
-                let [d_n, d_e, d_d] = lanes::d_exact(&ell, &states);
+            |x: &NavLanes| {
+                let [d_n, d_e, d_d] = lanes::d_exact(&ell, x);
                 [d_n, d_e, d_d.map(|d| -d)]
             },
         );

@@ -22,42 +22,40 @@ pub const LANES: usize = 8;
 /// from 10¹⁵⁴ m).
 pub const MAX_HEIGHT_M: f64 = 1e9;
 
-/// The navigation states of [`LANES`] samples, one array per quantity (what
-/// [`NavState`] holds for one sample; the longitude is not needed).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct NavLanes {
-    /// Geodetic latitude φ (rad).
-    pub lat_rad: [f64; LANES],
-    /// Height above the ellipsoid h (m).
-    pub h_m: [f64; LANES],
-    /// NED velocity relative to the Earth, by component N, E, D (m/s).
-    pub v_ned_mps: [[f64; LANES]; 3],
-    /// `dv^n/dt`, by component N, E, D (m/s²).
-    pub a_ned_mps2: [[f64; LANES]; 3],
+/// The navigation states of [`LANES`] samples side by side, one array per quantity (what
+/// [`NavState`] holds for one sample; the longitude is not needed), in this order: geodetic
+/// latitude φ (rad), height above the ellipsoid h (m), the NED velocity relative to the Earth
+/// v_N, v_E, v_D (m/s), and `dv^n/dt` by component N, E, D (m/s²). Value `k` of sample `l`
+/// is at `[k][l]`: a plain array, so that a caller's buffer of samples in lanes is passed as
+/// it is, without a copy.
+pub type NavLanes = [[f64; LANES]; 8];
+
+/// The states of `states` side by side (their longitudes are not kept).
+pub fn from_states(states: &[NavState; LANES]) -> NavLanes {
+    let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|i| f(&states[i]));
+    let [vn, ve, vd] = [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k]));
+    let [an, ae, ad] = [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k]));
+    [
+        column(&|s| s.lat_rad),
+        column(&|s| s.h_m),
+        vn,
+        ve,
+        vd,
+        an,
+        ae,
+        ad,
+    ]
 }
 
-impl NavLanes {
-    /// The states of `states` side by side (their longitudes are not kept).
-    pub fn from_states(states: &[NavState; LANES]) -> Self {
-        let column = |f: &dyn Fn(&NavState) -> f64| core::array::from_fn(|i| f(&states[i]));
-        Self {
-            lat_rad: column(&|s| s.lat_rad),
-            h_m: column(&|s| s.h_m),
-            v_ned_mps: [0, 1, 2].map(|k| column(&|s| s.v_ned_mps.to_array()[k])),
-            a_ned_mps2: [0, 1, 2].map(|k| column(&|s| s.a_ned_mps2.to_array()[k])),
-        }
-    }
-
-    /// Sample `i` (< [`LANES`]) as a [`NavState`] (longitude 0).
-    pub fn state(&self, i: usize) -> NavState {
-        let [v, a] = [&self.v_ned_mps, &self.a_ned_mps2].map(|x| [x[0][i], x[1][i], x[2][i]]);
-        NavState {
-            lat_rad: self.lat_rad[i],
-            lon_rad: 0.0,
-            h_m: self.h_m[i],
-            v_ned_mps: Vector::new(v[0], v[1], v[2]),
-            a_ned_mps2: Vector::new(a[0], a[1], a[2]),
-        }
+/// Sample `i` (< [`LANES`]) of `s` as a [`NavState`] (longitude 0).
+fn state(s: &NavLanes, i: usize) -> NavState {
+    let [lat, h, vn, ve, vd, an, ae, ad] = s;
+    NavState {
+        lat_rad: lat[i],
+        lon_rad: 0.0,
+        h_m: h[i],
+        v_ned_mps: Vector::new(vn[i], ve[i], vd[i]),
+        a_ned_mps2: Vector::new(an[i], ae[i], ad[i]),
     }
 }
 
@@ -74,20 +72,19 @@ impl NavLanes {
 /// every lane takes the scalar path, as it does for a height beyond [`MAX_HEIGHT_M`].
 #[inline(always)]
 pub fn d_exact(ell: &Ellipsoid, s: &NavLanes) -> [[f64; LANES]; 3] {
-    let heights_ok = s
-        .h_m
+    let [lat_rad, h_m, vn, ve, vd, an, ae, ad] = s;
+    let heights_ok = h_m
         .iter()
         .fold(true, |ok, h| ok & (abs(*h) <= MAX_HEIGHT_M));
-    let sines = sin_cos_lanes(&s.lat_rad).filter(|_| heights_ok);
+    let sines = sin_cos_lanes(lat_rad).filter(|_| heights_ok);
     let Some((sin_lat, cos_lat)) = sines else {
-        let d: [_; LANES] = core::array::from_fn(|i| crate::motion::d_exact(ell, &s.state(i)));
+        let d: [_; LANES] = core::array::from_fn(|i| crate::motion::d_exact(ell, &state(s, i)));
         return [0, 1, 2].map(|k| d.map(|d| d.to_array()[k]));
     };
     let (e2, a_m, w_ie) = (ell.e2(), ell.a_m, ell.omega_radps);
-    let [vn, ve, vd] = &s.v_ned_mps;
-    let mut d = s.a_ned_mps2;
+    let mut d = [*an, *ae, *ad];
     for i in 0..LANES {
-        let (sl, cl, h) = (sin_lat[i], cos_lat[i], s.h_m[i]);
+        let (sl, cl, h) = (sin_lat[i], cos_lat[i], h_m[i]);
         // N = a/√w², M = N (1 − e²)/w², with one division for 1/√w².
         let inv_w = 1.0 / sqrt(1.0 - e2 * sl * sl);
         let n = a_m * inv_w;
