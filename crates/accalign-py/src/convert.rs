@@ -23,8 +23,10 @@ use nalgebra::Matrix3;
 use numpy::ndarray::{Array2, ArrayView2, Axis, ShapeBuilder};
 use numpy::{IntoPyArray, PyArray2, PyReadonlyArray2, PyReadwriteArray2};
 use pyo3::prelude::*;
+use std::sync::OnceLock;
 
 use crate::error::CoreError;
+use crate::simd::Isa;
 
 /// Largest accepted `max |Cᵀ C − I|` of an attitude matrix and `| |q| − 1 |` of a quaternion.
 pub const ROTATION_TOL: f64 = 1e-6;
@@ -252,7 +254,14 @@ impl Source<'_> {
     /// places past `len` are left as they are. A contiguous argument of width 1 is copied a
     /// group at a time.
     #[inline(always)]
-    fn fill_tile<const I: usize>(&self, first: usize, len: usize, j: usize, tile: &mut Tile<I>) {
+    fn fill_tile<const I: usize>(
+        &self,
+        isa: Isa,
+        first: usize,
+        len: usize,
+        j: usize,
+        tile: &mut Tile<I>,
+    ) {
         match self {
             Self::Rows {
                 data,
@@ -272,9 +281,15 @@ impl Source<'_> {
                 stride: 3,
                 width: 3,
             } => {
-                let rows = data[3 * first..3 * (first + len)].as_chunks::<3>().0;
-                for (t, group) in tile.iter_mut().zip(rows.chunks(LANES)) {
-                    for (l, row) in group.iter().enumerate() {
+                let (groups, rest) =
+                    data[3 * first..3 * (first + len)].as_chunks::<{ 3 * LANES }>();
+                for (t, g) in tile.iter_mut().zip(groups) {
+                    if let Some(t) = t[j..].first_chunk_mut::<3>() {
+                        isa.transpose3(g, t);
+                    }
+                }
+                if let Some(t) = tile.get_mut(groups.len()) {
+                    for (l, row) in rest.as_chunks::<3>().0.iter().enumerate() {
                         for (c, v) in row.iter().enumerate() {
                             t[j + c][l] = *v;
                         }
@@ -356,10 +371,10 @@ impl<'a, const I: usize> Samples<'a, I> {
     /// [`LANES`]: value `k` of sample `first + g·LANES + l` in `tile[g][k][l]`; the lanes of
     /// the last group past `len` repeat the last sample.
     #[inline(always)]
-    fn fill_tile(&self, first: usize, len: usize, tile: &mut Tile<I>) {
+    fn fill_tile(&self, isa: Isa, first: usize, len: usize, tile: &mut Tile<I>) {
         let mut j = 0;
         for (source, width) in &self.sources {
-            source.fill_tile(first, len, j, tile);
+            source.fill_tile(isa, first, len, j, tile);
             j += width;
         }
         let (g, l) = ((len - 1) / LANES, (len - 1) % LANES);
@@ -392,7 +407,9 @@ pub const MIN_SAMPLES_PER_THREAD: usize = 16_384;
 /// How many threads map `n` samples: one per available core, each with at least
 /// [`MIN_SAMPLES_PER_THREAD`] samples, at least one.
 fn thread_count(n: usize) -> usize {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    // Asked once: on Linux the answer reads the cgroup's CPU quota files, 50 µs a call.
+    static CORES: OnceLock<usize> = OnceLock::new();
+    let cores = *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |c| c.get()));
     cores.min(n / MIN_SAMPLES_PER_THREAD).max(1)
 }
 
@@ -458,7 +475,7 @@ where
         &|rows: Range<usize>, out: &mut [&mut [f64]]| {
             let finite = crate::simd::widest(
                 #[inline(always)]
-                || lanes_block(samples, f, rows, out),
+                |isa| lanes_block(isa, samples, f, rows, out),
             );
             if finite {
                 Ok(())
@@ -485,11 +502,14 @@ type Tile<const I: usize> = [[[f64; LANES]; I]; GROUPS];
 /// finite (`x · 0` is 0 for a finite `x`, NaN for an infinity or a NaN).
 ///
 /// Gathering a whole tile before the kernel runs on it looks at the arguments' layouts once
-/// per tile, not per group, and leaves the 8-byte stores of the transposition long retired
-/// when the kernel loads the same bytes 32 at a time (a load right after the stores cannot
-/// be forwarded from the store buffer and stalls); the kernel reads each group in place.
+/// per tile, not per group, and leaves the stores of the transposition long retired when the
+/// kernel loads the same bytes 32 at a time (a load right after narrower stores cannot be
+/// forwarded from the store buffer and stalls); the kernel reads each group in place. The
+/// 3-vectors are transposed by [`Isa::transpose3`], with AVX2 shuffles where the CPU has
+/// them.
 #[inline(always)]
 fn lanes_block<const I: usize, const O: usize, F>(
+    isa: Isa,
     samples: &Samples<'_, I>,
     f: &F,
     rows: Range<usize>,
@@ -502,7 +522,7 @@ where
     let mut zero = [0.0; LANES];
     for first in rows.clone().step_by(TILE) {
         let len = TILE.min(rows.end - first);
-        samples.fill_tile(first, len, &mut tile);
+        samples.fill_tile(isa, first, len, &mut tile);
         let groups = &tile[..len.div_ceil(LANES)];
         for x in groups.iter().flatten() {
             for (z, v) in zero.iter_mut().zip(x) {
@@ -513,7 +533,10 @@ where
             let at = first - rows.start + g * LANES;
             let n = LANES.min(len - g * LANES);
             for (column, y) in out.iter_mut().zip(f(x)) {
-                column[at..at + n].copy_from_slice(&y[..n]);
+                match column[at..].first_chunk_mut::<LANES>() {
+                    Some(c) if n == LANES => *c = y,
+                    _ => column[at..at + n].copy_from_slice(&y[..n]),
+                }
             }
         }
     }
