@@ -26,7 +26,7 @@ use pyo3::prelude::*;
 use std::sync::OnceLock;
 
 use crate::error::CoreError;
-use crate::simd::Isa;
+use crate::simd::{self, Isa};
 
 /// Largest accepted `max |Cᵀ C − I|` of an attitude matrix and `| |q| − 1 |` of a quaternion.
 pub const ROTATION_TOL: f64 = 1e-6;
@@ -306,6 +306,17 @@ impl Source<'_> {
         }
     }
 
+    /// Asks the caches for the values of samples `first .. first + len` ([`simd::prefetch`]);
+    /// samples past the end are left out.
+    #[inline(always)]
+    fn prefetch(&self, first: usize, len: usize) {
+        if let Self::Rows { data, stride, .. } = self
+            && let Some(values) = data.get(first * stride..(first + len) * stride)
+        {
+            simd::prefetch(values);
+        }
+    }
+
     /// The number of values per sample.
     fn width(&self) -> usize {
         match self {
@@ -381,6 +392,14 @@ impl<'a, const I: usize> Samples<'a, I> {
         for x in &mut tile[g] {
             let last = x[l];
             x[l + 1..].fill(last);
+        }
+    }
+
+    /// [`Source::prefetch`] of every argument.
+    #[inline(always)]
+    fn prefetch(&self, first: usize, len: usize) {
+        for (source, _) in &self.sources {
+            source.prefetch(first, len);
         }
     }
 
@@ -506,7 +525,10 @@ type Tile<const I: usize> = [[[f64; LANES]; I]; GROUPS];
 /// kernel loads the same bytes 32 at a time (a load right after narrower stores cannot be
 /// forwarded from the store buffer and stalls); the kernel reads each group in place. The
 /// 3-vectors are transposed by [`Isa::transpose3`], with AVX2 shuffles where the CPU has
-/// them.
+/// them. While the kernel runs on a tile, the lines of the tile after next are asked for a
+/// group at a time ([`Samples::prefetch`]): the kernel does not touch memory and fills the
+/// reorder window, so without the hint the next tile's loads would wait for memory only once
+/// it is done (1e6 samples on two cores: 7.3 → 6.5 ms).
 #[inline(always)]
 fn lanes_block<const I: usize, const O: usize, F>(
     isa: Isa,
@@ -530,6 +552,7 @@ where
             }
         }
         for (g, x) in groups.iter().enumerate() {
+            samples.prefetch(first + 2 * TILE + g * LANES, LANES);
             let at = first - rows.start + g * LANES;
             let n = LANES.min(len - g * LANES);
             for (column, y) in out.iter_mut().zip(f(x)) {

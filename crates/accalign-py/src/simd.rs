@@ -44,6 +44,18 @@ impl Isa {
     }
 }
 
+/// Asks the caches for the lines of `values` ahead of their use (to L2): a hint, without
+/// effect on any result.
+#[inline(always)]
+pub fn prefetch(values: &[f64]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in values.chunks(8) {
+        use core::arch::x86_64::{_MM_HINT_T1, _mm_prefetch};
+        // SAFETY: a prefetch reads nothing into the program and never faults.
+        unsafe { _mm_prefetch::<_MM_HINT_T1>(line.as_ptr().cast()) };
+    }
+}
+
 /// [`Isa::transpose3`] with AVX: for each half of the samples, the three registers
 /// `[x0 y0 z0 x1] [y1 z1 x2 y2] [z2 x3 y3 z3]` regrouped by 128-bit halves into
 /// `[x0 y0 x2 y2] [z0 x1 z2 x3] [y1 z1 y3 z3]`, then interleaved into `[x0 x1 x2 x3]`,
