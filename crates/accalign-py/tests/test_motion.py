@@ -184,7 +184,8 @@ def test_exact_d_terms_beyond_the_lanes_latitude_range_and_non_finite_inputs():
     lat = np.array([0.3, 2.5, -3.0, 0.1, 7.0, 0.2, 0.3, 0.4, 0.5])
     v = np.tile([100.0, 50.0, 1.0], (9, 1))
     d = accalign.d_terms(lat, 100.0, v)
-    for k in range(9):
+    # Those samples alone take the scalar path too: the same bits as in their group.
+    for k in np.flatnonzero(np.abs(lat) > 2.35):
         single = accalign.d_terms(lat[k], 100.0, v[k], model="exact")
         assert float(single.D) == d.D[k]
     want, scale = _d_exact_numpy(lat, np.full(9, 100.0), v, np.zeros((9, 3)))

@@ -6,8 +6,11 @@
 //! The formulas are [`d_exact`](crate::motion::d_exact)'s; the evaluation differs in two
 //! ways, which bound the difference to the scalar path (see [`d_exact`]):
 //! `sin φ` and `cos φ` may round differently in their last bit, and the six divisions of the
-//! scalar path are two here (`1/√w²`, and `1/((M + h)(N + h) cos φ)` for `1/(M + h)`,
-//! `1/(N + h)` and `tan φ`), each reciprocal then a few roundings away from the quotient.
+//! scalar path are one here: with `w = √(1 − e² sin²φ)`, `M + h = p/w³` and `N + h = q/w`
+//! (`p = a(1 − e²) + h w³`, `q = a + h w`), and `1/(p q cos φ)` gives `1/(M + h)`,
+//! `1/(N + h)` and `tan φ/(N + h)`, each then a few roundings away from the quotient. The
+//! divider is the kernel's slowest unit: one division instead of two took 1e6 samples from
+//! 6.4 to 6.15 ms on two cores.
 
 use crate::earth::Ellipsoid;
 use crate::frames::Vector;
@@ -66,8 +69,8 @@ fn state(s: &NavLanes, i: usize) -> NavState {
 /// lanes are evaluated together (module doc). Measured on 10⁶ random states (`|φ| ≤ π/2`,
 /// h to 20 km, speeds to 300 m/s; tests/d_terms.rs): each component within 2⁻⁵⁰ ≈
 /// 8.9·10⁻¹⁶ of the scale of its terms, `|a_c| + (|2Ω_j| + |ω_j|)|v_m| + (|2Ω_m| +
-/// |ω_m|)|v_j|` (largest 7.1·10⁻¹⁶; a bound relative to the component itself cannot hold
-/// where its terms cancel, for any two evaluations that round differently), and 98.6 % of
+/// |ω_m|)|v_j|` (largest 5.8·10⁻¹⁶; a bound relative to the component itself cannot hold
+/// where its terms cancel, for any two evaluations that round differently), and 98.9 % of
 /// the components equal to the bit. Otherwise (a latitude out of that range, or not finite)
 /// every lane takes the scalar path, as it does for a height beyond [`MAX_HEIGHT_M`].
 #[inline(always)]
@@ -85,18 +88,18 @@ pub fn d_exact(ell: &Ellipsoid, s: &NavLanes) -> [[f64; LANES]; 3] {
     let mut d = [*an, *ae, *ad];
     for i in 0..LANES {
         let (sl, cl, h) = (sin_lat[i], cos_lat[i], h_m[i]);
-        // N = a/√w², M = N (1 − e²)/w², with one division for 1/√w².
-        let inv_w = 1.0 / sqrt(1.0 - e2 * sl * sl);
-        let n = a_m * inv_w;
-        let (rm, rn) = (n * (1.0 - e2) * inv_w * inv_w + h, n + h);
-        // 1/(M + h), 1/(N + h) and tan φ from one division.
-        let q = 1.0 / (rm * rn * cl);
-        let (inv_rm, inv_rn) = (rn * cl * q, rm * cl * q);
-        let tan_lat = sl * (rm * rn * q);
+        // With w = √(1 − e² sin²φ): M + h = p/w³, N + h = q/w.
+        let w = sqrt(1.0 - e2 * sl * sl);
+        let w3 = w * w * w;
+        let (p, q) = (a_m * (1.0 - e2) + h * w3, a_m + h * w);
+        // 1/(M + h), 1/(N + h) and tan φ/(N + h) from one division.
+        let (pc, r) = (p * cl, 1.0 / (p * cl * q));
+        let (inv_rm, inv_rn) = (w3 * q * cl * r, w * pc * r);
+        let tan_over_rn = sl * w * p * r;
         // ω = 2 Ω_ie^n + ω_en^n, D = a + ω × v (Site::d_exact).
         let wn = 2.0 * w_ie * cl + ve[i] * inv_rn;
         let we = -vn[i] * inv_rm;
-        let wd = -2.0 * w_ie * sl - ve[i] * tan_lat * inv_rn;
+        let wd = -2.0 * w_ie * sl - ve[i] * tan_over_rn;
         d[0][i] += we * vd[i] - wd * ve[i];
         d[1][i] += wd * vn[i] - wn * vd[i];
         d[2][i] += wn * ve[i] - we * vn[i];
