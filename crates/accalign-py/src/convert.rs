@@ -546,13 +546,13 @@ where
         let len = TILE.min(rows.end - first);
         samples.fill_tile(isa, first, len, &mut tile);
         let groups = &tile[..len.div_ceil(LANES)];
-        for x in groups.iter().flatten() {
-            for (z, v) in zero.iter_mut().zip(x) {
-                *z += v * 0.0;
-            }
-        }
         for (g, x) in groups.iter().enumerate() {
             samples.prefetch(first + 2 * TILE + g * LANES, LANES);
+            for values in x {
+                for (z, v) in zero.iter_mut().zip(values) {
+                    *z += v * 0.0;
+                }
+            }
             let at = first - rows.start + g * LANES;
             let n = LANES.min(len - g * LANES);
             for (column, y) in out.iter_mut().zip(f(x)) {
