@@ -288,20 +288,24 @@ impl Source<'_> {
                         isa.transpose3(g, t);
                     }
                 }
-                if let Some(t) = tile.get_mut(groups.len()) {
-                    for (l, row) in rest.as_chunks::<3>().0.iter().enumerate() {
-                        for (c, v) in row.iter().enumerate() {
-                            t[j + c][l] = *v;
-                        }
-                    }
-                }
+                self.fill_tile_by_value(first, len - rest.len() / 3..len, j, tile);
             }
-            _ => {
-                for l in 0..len {
-                    for c in 0..self.width() {
-                        tile[l / LANES][j + c][l % LANES] = self.value(first + l, c);
-                    }
-                }
+            _ => self.fill_tile_by_value(first, 0..len, j, tile),
+        }
+    }
+
+    /// [`Source::fill_tile`] of the samples `first + l` for `l` in `lanes`, value by value.
+    #[inline(always)]
+    fn fill_tile_by_value<const I: usize>(
+        &self,
+        first: usize,
+        lanes: Range<usize>,
+        j: usize,
+        tile: &mut Tile<I>,
+    ) {
+        for l in lanes {
+            for c in 0..self.width() {
+                tile[l / LANES][j + c][l % LANES] = self.value(first + l, c);
             }
         }
     }

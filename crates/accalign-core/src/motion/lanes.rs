@@ -8,9 +8,9 @@
 //! `sin φ` and `cos φ` may round differently in their last bit, and the six divisions of the
 //! scalar path are one here: with `w = √(1 − e² sin²φ)`, `M + h = p/w³` and `N + h = q/w`
 //! (`p = a(1 − e²) + h w³`, `q = a + h w`), and `1/(p q cos φ)` gives `1/(M + h)`,
-//! `1/(N + h)` and `tan φ/(N + h)`, each then a few roundings away from the quotient. The
-//! divider is the kernel's slowest unit: one division instead of two took 1e6 samples from
-//! 6.4 to 6.15 ms on two cores.
+//! `1/(N + h)` and `tan φ/(N + h)`, each then a few roundings away from the quotient (one
+//! division instead of two took the Python `d_terms` on 1e6 samples from 6.4 to 6.15 ms on
+//! two cores).
 
 use crate::earth::Ellipsoid;
 use crate::frames::Vector;
